@@ -1,0 +1,41 @@
+# gfdmix: MPI-parallel meshless GFD solver for incompressible fluid-solid mixtures.
+cmake_minimum_required(VERSION 3.22)
+project(gfdmix VERSION 0.1.0 LANGUAGES C CXX)
+
+option(GFDMIX_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GFDMIX_WERROR "Treat warnings as errors" OFF)
+
+include(cmake/Dependencies.cmake)
+
+# Core library: explicit source list, one file per concept (see docs/architecture.md).
+add_library(gfdmix_core
+  src/core/options.cpp
+  src/core/log_events.cpp
+  src/particles/particle_set.cpp
+  src/parallel/decomposition.cpp
+  src/parallel/exchange.cpp
+  src/parallel/migrate.cpp
+  src/parallel/halo.cpp
+  src/neighbors/neighbor_list.cpp
+  src/gfd/kernel.cpp
+  src/gfd/stencil.cpp
+  src/gfd/operators.cpp
+  src/io/snapshot_writer.cpp
+  src/io/xdmf_series.cpp
+)
+target_include_directories(gfdmix_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(gfdmix_core PUBLIC cxx_std_17)
+set_target_properties(gfdmix_core PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_link_libraries(gfdmix_core PUBLIC PkgConfig::PETSC MPI::MPI_CXX gfdmix::hdf5 gfdmix::metis Eigen3::Eigen)
+target_compile_options(gfdmix_core PRIVATE -Wall -Wextra $<$<BOOL:${GFDMIX_WERROR}>:-Werror>)
+
+add_executable(gfdmix src/main.cpp)
+target_link_libraries(gfdmix PRIVATE gfdmix_core)
+target_compile_options(gfdmix PRIVATE -Wall -Wextra $<$<BOOL:${GFDMIX_WERROR}>:-Werror>)
+set_target_properties(gfdmix PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+install(TARGETS gfdmix RUNTIME DESTINATION bin)
+
+if(GFDMIX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

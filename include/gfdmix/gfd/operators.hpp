@@ -1,0 +1,38 @@
+// GFD differential operators on owned particles (paper eqs. 9, 11, 14, 19, 22). Inputs are
+// particle-major arrays over owned + ghost particles with current ghost values; outputs cover
+// owned particles only. The Laplacians use (f_j - f_i), so they return +laplacian(f).
+#pragma once
+#include <gfdmix/gfd/stencil.hpp>
+
+namespace gfdmix {
+
+template <int Dim>
+class GfdOperators {
+public:
+  GfdOperators(const ParticleSet<Dim> &ps, const Stencils<Dim> &st) : ps_(ps), st_(st) {}
+
+  // grad f (eq. 9): out has Dim entries per owned particle.
+  void gradient(const double *f, double *out) const;
+  // Velocity-gradient tensor (grad u)_ab = d u_b / d x_a of a Dim-component field: Dim*Dim entries.
+  void gradientTensor(const double *u, double *out) const;
+  // div u: the trace of eq. 9 applied to u; with u = alpha u0 this is eq. 19.
+  void divergence(const double *u, double *out) const;
+  // Laplacian (eqs. 11-13) of an ncomp-component field, component-wise.
+  void laplacian(const double *f, int ncomp, double *out) const;
+  // gamma-weighted gradient with harmonic-mean density smoothing (eq. 14).
+  void weightedGradient(const double *p, const double *gamma, double *out) const;
+  // div(gamma grad p) with harmonic-mean weights (eq. 22, sign fixed).
+  void weightedLaplacian(const double *p, const double *gamma, double *out) const;
+
+  // Row coefficients c_k of the (weighted) Laplacian at particle i, so that
+  // lap(f)_i = sum_k c_k (f_j(k) - f_i); gamma may be null for weight 1.
+  void laplacianRow(PetscInt i, const double *gamma, std::vector<double> &c) const;
+  // Row coefficients g_k (vectors) of the gradient at i: grad(f)_i = sum_k g_k (f_i - f_j(k)).
+  void gradientRow(PetscInt i, const double *gamma, std::vector<Point<Dim>> &g) const;
+
+private:
+  const ParticleSet<Dim> &ps_;
+  const Stencils<Dim>    &st_;
+};
+
+} // namespace gfdmix

@@ -1,0 +1,24 @@
+// Per-particle GFD stencil data: kernel weights W_ij, the renormalisation tensor B_i (eq. 10),
+// the offset vector o_i (eq. 12) and the Laplacian normalisation L_i (eq. 13).
+#pragma once
+#include <gfdmix/neighbors/neighbor_list.hpp>
+
+namespace gfdmix {
+
+template <int Dim>
+struct Stencils {
+  const NeighborList     *nl = nullptr;
+  PetscReal               h  = 0;
+  std::vector<PetscReal>  w;   // W_ij, aligned with nl->index
+  std::vector<Tensor<Dim>> B;  // per owned particle
+  std::vector<Point<Dim>>  o;
+  std::vector<PetscReal>   L;   // NaN where eq. 13 is not positive (one-sided stencils)
+  bool hasLaplacian(PetscInt i) const { return L[i] == L[i]; }
+};
+
+// Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
+// than Dim+1 non-collinear neighbours) is an error naming it. Positions of ghosts must be current.
+template <int Dim>
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st);
+
+} // namespace gfdmix

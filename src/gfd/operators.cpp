@@ -1,0 +1,118 @@
+// GFD operators as explicit neighbour sums over the precomputed stencils.
+#include <gfdmix/gfd/operators.hpp>
+
+namespace gfdmix {
+
+static inline double HarmonicMean(const double *gamma, PetscInt i, PetscInt j)
+{
+  return gamma ? 2 * gamma[i] * gamma[j] / (gamma[i] + gamma[j]) : 1.0;
+}
+
+template <int Dim>
+void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector<Point<Dim>> &g) const
+{
+  const NeighborList &nl = *st_.nl;
+  g.resize(nl.rowSize(i));
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const PetscInt j      = nl.index[k];
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]));
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::laplacianRow(PetscInt i, const double *gamma, std::vector<double> &c) const
+{
+  const NeighborList &nl = *st_.nl;
+  c.resize(nl.rowSize(i));
+  const double scale = 2.0 * Dim * st_.L[i];
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const PetscInt j      = nl.index[k];
+    const double   fac    = 1 - (ps_.x[i] - ps_.x[j]).dot(st_.o[i]);
+    c[k - nl.offset[i]] = scale * HarmonicMean(gamma, i, j) * st_.w[k] * fac;
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::gradient(const double *f, double *out) const
+{
+  weightedGradient(f, nullptr, out);
+}
+
+template <int Dim>
+void GfdOperators<Dim>::weightedGradient(const double *p, const double *gamma, double *out) const
+{
+  const NeighborList     &nl = *st_.nl;
+  std::vector<Point<Dim>> g;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    gradientRow(i, gamma, g);
+    Point<Dim> s = Point<Dim>::Zero();
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) s += g[k - nl.offset[i]] * (p[i] - p[nl.index[k]]);
+    for (int d = 0; d < Dim; ++d) out[i * Dim + d] = s[d];
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::gradientTensor(const double *u, double *out) const
+{
+  const NeighborList     &nl = *st_.nl;
+  std::vector<Point<Dim>> g;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    gradientRow(i, nullptr, g);
+    Tensor<Dim> T = Tensor<Dim>::Zero();
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      for (int b = 0; b < Dim; ++b) T.col(b) += g[k - nl.offset[i]] * (u[i * Dim + b] - u[j * Dim + b]);
+    }
+    for (int a = 0; a < Dim; ++a)
+      for (int b = 0; b < Dim; ++b) out[(i * Dim + a) * Dim + b] = T(a, b);
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::divergence(const double *u, double *out) const
+{
+  const NeighborList     &nl = *st_.nl;
+  std::vector<Point<Dim>> g;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    gradientRow(i, nullptr, g);
+    double s = 0;
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      for (int d = 0; d < Dim; ++d) s += g[k - nl.offset[i]][d] * (u[i * Dim + d] - u[j * Dim + d]);
+    }
+    out[i] = s;
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::laplacian(const double *f, int ncomp, double *out) const
+{
+  const NeighborList &nl = *st_.nl;
+  std::vector<double> c;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    laplacianRow(i, nullptr, c);
+    for (int m = 0; m < ncomp; ++m) {
+      double s = 0;
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) s += c[k - nl.offset[i]] * (f[nl.index[k] * ncomp + m] - f[i * ncomp + m]);
+      out[i * ncomp + m] = s;
+    }
+  }
+}
+
+template <int Dim>
+void GfdOperators<Dim>::weightedLaplacian(const double *p, const double *gamma, double *out) const
+{
+  const NeighborList &nl = *st_.nl;
+  std::vector<double> c;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    laplacianRow(i, gamma, c);
+    double s = 0;
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) s += c[k - nl.offset[i]] * (p[nl.index[k]] - p[i]);
+    out[i] = s;
+  }
+}
+
+template class GfdOperators<2>;
+template class GfdOperators<3>;
+
+} // namespace gfdmix

@@ -1,0 +1,32 @@
+# gfdmix test suite: GoogleTest binaries run under mpiexec at several rank counts, plus case runs.
+set(GFDMIX_MPIEXEC ${MPIEXEC_EXECUTABLE})
+set(GFDMIX_MPI_FLAGS --oversubscribe ${MPIEXEC_PREFLAGS})
+
+add_library(gfdmix_test_main STATIC unit/petsc_gtest_main.cpp)
+target_link_libraries(gfdmix_test_main PUBLIC gfdmix_core GTest::gtest)
+set_target_properties(gfdmix_test_main PROPERTIES CXX_STANDARD 17)
+
+# gfdmix_add_test(NAME <name> SOURCES <files> RANKS <n...> [LABELS <l...>] [TIMEOUT <s>])
+function(gfdmix_add_test)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;RANKS;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  add_executable(test_${T_NAME} ${T_SOURCES})
+  target_link_libraries(test_${T_NAME} PRIVATE gfdmix_test_main)
+  target_compile_options(test_${T_NAME} PRIVATE -Wall -Wextra)
+  set_target_properties(test_${T_NAME} PROPERTIES CXX_STANDARD 17)
+  foreach(n ${T_RANKS})
+    add_test(NAME ${T_NAME}_np${n}
+             COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} ${n} ${GFDMIX_MPI_FLAGS}
+                     $<TARGET_FILE:test_${T_NAME}> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(${T_NAME}_np${n} PROPERTIES TIMEOUT ${T_TIMEOUT} PROCESSORS ${n}
+                         LABELS "${T_LABELS};np${n}")
+  endforeach()
+endfunction()
+
+gfdmix_add_test(NAME particle_set SOURCES unit/test_particle_set.cpp RANKS 1 LABELS unit)
+gfdmix_add_test(NAME decomposition SOURCES unit/test_decomposition.cpp RANKS 1 2 3 LABELS parallel)
+gfdmix_add_test(NAME neighbor_list SOURCES unit/test_neighbor_list.cpp RANKS 1 2 LABELS unit)
+gfdmix_add_test(NAME gfd_operators SOURCES unit/test_gfd_operators.cpp RANKS 1 2 LABELS numerics)
+include(io.cmake OPTIONAL)

@@ -1,0 +1,220 @@
+#!/usr/bin/python3
+"""Self-test of tools/xdmf_reader.py and tools/cavity_centerlines.py that needs no solver run.
+
+It writes a synthetic gfdmix output folder (HDF5 snapshots + gfdmix.xmf in the solver's format) holding
+a linear velocity field u = A + B y, v = C + D x on a jittered particle lattice, with dummy particles
+outside the cavity carrying garbage. Linear MLS must then reproduce the field exactly at every reference
+point, so the reported errors must equal those worked out here by hand from the reference tables.
+
+Run: /usr/bin/python3 tests/tools/test_cavity_centerlines.py   (exit status 1 if any check fails)
+"""
+import csv
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import traceback
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.dont_write_bytecode = True                 # leave no __pycache__ in the source tree
+sys.path.insert(0, str(ROOT / "tools"))
+import cavity_centerlines as cc  # noqa: E402
+import xdmf_reader  # noqa: E402
+
+DX = 0.05
+FIELDS = {1.0: (-0.3, 0.8, 0.25, -0.6), 2.5: (0.1, -0.45, -0.2, 0.35)}   # time -> A, B, C, D
+LAST = max(FIELDS)
+TOL = 1e-12
+
+
+def cavity_cloud(seed=7):
+    """Jittered (+-20 % dx) fluid lattice, wall particles on the boundary, two dummy layers outside."""
+    rng = np.random.default_rng(seed)
+    n = round(1 / DX)
+    g = np.arange(1, n) * DX
+    fluid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    fluid += rng.uniform(-0.2 * DX, 0.2 * DX, fluid.shape)
+    s = np.arange(n) * DX
+    wall = np.concatenate([np.column_stack([s, 0 * s]), np.column_stack([1 + 0 * s, s]),
+                           np.column_stack([1 - s, 1 + 0 * s]), np.column_stack([0 * s, 1 - s])])
+    e = np.arange(-2, n + 3) * DX
+    ring = np.stack(np.meshgrid(e, e), axis=-1).reshape(-1, 2)
+    dummy = ring[(ring.min(axis=1) < -1e-9) | (ring.max(axis=1) > 1 + 1e-9)]
+    pos = np.concatenate([fluid, wall, dummy])
+    kind = np.repeat([0, 1, 2], [len(fluid), len(wall), len(dummy)]).astype(np.int32)
+    return np.column_stack([pos, np.zeros(len(pos))]), kind
+
+
+def linear_velocity(pos, kind, coeffs):
+    a, b, c, d = coeffs
+    vel = np.column_stack([a + b * pos[:, 1], c + d * pos[:, 0], np.zeros(len(pos))])
+    vel[kind == 2] = 1e3                       # would spoil the fit if dummies were used
+    return vel
+
+
+def write_output(folder):
+    """Snapshots and gfdmix.xmf laid out as the solver writes them."""
+    pos, kind = cavity_cloud()
+    n = len(pos)
+    grids = []
+    for step, (time, coeffs) in enumerate(sorted(FIELDS.items()), start=1):
+        name = f"snapshot_{100 * step:06d}.h5"
+        with h5py.File(folder / name, "w") as f:
+            f["position"] = pos
+            f["velocity"] = linear_velocity(pos, kind, coeffs)
+            f["pressure"] = np.zeros(n)
+            f["kind"] = kind
+            f["gid"] = np.arange(n, dtype=np.int64)
+
+        def item(dataset, dims, number="Float", precision=8):
+            return (f'<DataItem Dimensions="{dims}" NumberType="{number}" Precision="{precision}" '
+                    f'Format="HDF">{name}:/{dataset}</DataItem>')
+        grids.append(f'''   <Grid Name="step_{100 * step}" GridType="Uniform">
+    <Time Value="{time}"/>
+    <Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>
+    <Geometry GeometryType="XYZ">{item("position", f"{n} 3")}</Geometry>
+    <Attribute Name="velocity" AttributeType="Vector" Center="Node">{item("velocity", f"{n} 3")}</Attribute>
+    <Attribute Name="pressure" AttributeType="Scalar" Center="Node">{item("pressure", n)}</Attribute>
+    <Attribute Name="kind" AttributeType="Scalar" Center="Node">{item("kind", n, "Int", 4)}</Attribute>
+    <Attribute Name="gid" AttributeType="Scalar" Center="Node">{item("gid", n, "Int", 8)}</Attribute>
+   </Grid>''')
+    (folder / "gfdmix.xmf").write_text(
+        '<?xml version="1.0" ?>\n<Xdmf Version="3.0">\n <Domain>\n'
+        '  <Grid Name="gfdmix" GridType="Collection" CollectionType="Temporal">\n'
+        + "\n".join(grids) + "\n  </Grid>\n </Domain>\n</Xdmf>\n")
+    return pos, kind
+
+
+def hand_errors(re, name, line, coeffs):
+    """The section-7 error of the exact linear field against one reference table, by plain loops."""
+    a, b, c, d = coeffs
+    files = {("ghia1982", "u"): f"ghia1982_re{re}_u{'_corrected' if re in (3200, 10000) else ''}.csv",
+             ("ghia1982", "v"): f"ghia1982_re{re}_v.csv",
+             ("botella1998", "u"): "botella1998_re1000_u.csv", ("botella1998", "v"): "botella1998_re1000_v.csv"}
+    with open(ROOT / "cases" / "reference" / files[name, line]) as f:
+        rows = [(float(s), float(r)) for s, r in list(csv.reader(f))[1:]]
+    ref = [r for _, r in rows]
+    span = max(ref) - min(ref)
+    diffs = [((a + b * s if line == "u" else c + d * s) - r) / span for s, r in rows]
+    return max(abs(x) for x in diffs), math.sqrt(sum(x * x for x in diffs) / len(diffs))
+
+
+# ---------------------------------------------------------------------------------------------- checks
+
+def test_reader_lists_and_loads(folder):
+    entries = xdmf_reader.read_series(folder / "gfdmix.xmf")
+    assert [e.time for e in entries] == sorted(FIELDS), [e.time for e in entries]
+    assert xdmf_reader.last_entry(entries).time == LAST
+    assert xdmf_reader.entry_at(entries, 1.2).time == 1.0
+    snap = xdmf_reader.load_snapshot(folder / "gfdmix.xmf", entries[0])
+    pos, kind = cavity_cloud()
+    assert np.array_equal(snap.position, pos)
+    assert np.array_equal(snap.attributes["kind"], kind)
+    assert set(snap.attributes) == {"velocity", "pressure", "kind", "gid"}
+    assert np.array_equal(snap.attributes["velocity"], linear_velocity(pos, kind, FIELDS[1.0]))
+
+
+def test_kernel_shape(_):
+    w = cc.quintic_kernel(np.array([0.0, 1.0, 2.0, 3.0, 3.5]))
+    assert np.allclose(w, [66, 26, 1, 0, 0]), w                # eq. (8) at the knots
+    assert np.all(np.diff(cc.quintic_kernel(np.linspace(0, 3, 301))) <= 0)
+
+
+def test_mls_exact_for_linear_field(folder):
+    snap = xdmf_reader.load_snapshot(folder / "gfdmix.xmf",
+                                     xdmf_reader.last_entry(xdmf_reader.read_series(folder / "gfdmix.xmf")))
+    record = cc.compare(snap, 1000)
+    a, b, c, d = FIELDS[LAST]
+    for ref in record["references"].values():
+        for line, e in ref["lines"].items():
+            s = np.array(e["coordinate"])
+            exact = a + b * s if line == "u" else c + d * s
+            worst = np.abs(np.array(e["sampled"]) - exact).max()
+            assert worst < TOL, f"{line}: MLS off by {worst:.2e}"
+    assert abs(record["h"] - DX) < 0.01 * DX, record["h"]     # spacing detected from counts
+    assert record["particles_used"] == int(np.isin(snap.attributes["kind"], (0, 1)).sum())
+
+
+def test_singular_fit_is_an_error(_):
+    line = np.column_stack([np.linspace(0, 1, 11), np.zeros(11)])         # collinear: no y slope
+    try:
+        cc.mls_linear(line, np.ones(11), np.array([[0.5, 0.0]]), 0.1)
+    except ValueError:
+        return
+    raise AssertionError("a collinear stencil was accepted")
+
+
+def test_cli_reports_hand_errors(folder):
+    out = folder / "report"
+    out.mkdir(exist_ok=True)
+    for time, args in ((LAST, []), (1.0, ["--time", "1.1"])):
+        cmd = [sys.executable, str(ROOT / "tools" / "cavity_centerlines.py"), str(folder), "--re", "1000",
+               "--png", str(out / "c.png"), "--table", str(out / "c.md"), "--json", str(out / "c.json"),
+               "--label", "synthetic"] + args
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        record = json.loads((out / "c.json").read_text())
+        assert record["time"] == time and record["label"] == "synthetic"
+        assert set(record["references"]) == {"ghia1982", "botella1998"}
+        for name, ref in record["references"].items():
+            for line, e in ref["lines"].items():
+                want_max, want_rms = hand_errors(1000, name, line, FIELDS[time])
+                assert abs(e["max"] - want_max) < TOL, (name, line, e["max"], want_max)
+                assert abs(e["rms"] - want_rms) < TOL, (name, line, e["rms"], want_rms)
+        assert (out / "c.png").stat().st_size > 10000
+        assert "Botella & Peyret 1998" in (out / "c.md").read_text()
+
+
+def test_other_re_uses_ghia_only(folder):
+    snap = xdmf_reader.load_snapshot(folder / "gfdmix.xmf",
+                                     xdmf_reader.last_entry(xdmf_reader.read_series(folder / "gfdmix.xmf")))
+    for re in (100, 3200, 10000):
+        record = cc.compare(snap, re)
+        assert set(record["references"]) == {"ghia1982"}
+        for line, e in record["references"]["ghia1982"]["lines"].items():
+            want_max, want_rms = hand_errors(re, "ghia1982", line, FIELDS[LAST])
+            assert abs(e["max"] - want_max) < TOL and abs(e["rms"] - want_rms) < TOL, (re, line)
+
+
+def test_ghia_against_botella(_):
+    """The Re = 1000 reference discrepancy quoted in docs/verification.md, by the tool and by hand."""
+    refs = cc.load_references(1000)
+    for line in ("u", "v"):
+        ghia, botella = refs["ghia1982"][line][1], refs["botella1998"][line][1]
+        for what, sampled, reference in (("Botella against Ghia", botella, ghia),
+                                         ("Ghia against Botella", ghia, botella)):
+            e = cc.line_errors(sampled, reference)
+            span = max(reference) - min(reference)
+            diffs = [(s - r) / span for s, r in zip(sampled, reference)]
+            assert abs(e["max"] - max(map(abs, diffs))) < TOL
+            assert abs(e["rms"] - math.sqrt(sum(x * x for x in diffs) / len(diffs))) < TOL
+            print(f"    {line}-line, {what}: max {100 * e['max']:.2f} % at "
+                  f"{refs['ghia1982'][line][0][e['argmax']]:.4f}, RMS {100 * e['rms']:.2f} %")
+    assert 0.020 < cc.line_errors(refs["botella1998"]["v"][1], refs["ghia1982"]["v"][1])["max"] < 0.022
+
+
+def main():
+    tests = [f for n, f in globals().items() if n.startswith("test_")]
+    passed = failed = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        write_output(folder)
+        for test in tests:
+            try:
+                test(folder)
+                passed += 1
+                print(f"PASS {test.__name__}")
+            except Exception:
+                failed += 1
+                print(f"FAIL {test.__name__}\n{traceback.format_exc()}")
+    print(f"{passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

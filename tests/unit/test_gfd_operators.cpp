@@ -1,0 +1,226 @@
+// GFD operators (paper eqs. 8-14, 19, 22): polynomial exactness on regular and jittered clouds in
+// 2D and 3D, measured convergence order, 1-rank vs distributed agreement, singular stencils.
+#include "test_clouds.hpp"
+#include <gfdmix/gfd/operators.hpp>
+#include <gtest/gtest.h>
+
+using namespace gfdmix;
+
+namespace {
+
+template <int Dim>
+struct Cloud {
+  ParticleSet<Dim>   ps;
+  Decomposition<Dim> decomp;
+  Halo<Dim>          halo;
+  NeighborList       nl;
+  Stencils<Dim>      st;
+  double             h = 0;
+  // n^Dim lattice on the unit cube, h = dx, support 3h, distributed over comm.
+  PetscErrorCode build(MPI_Comm comm, int n, double jitter)
+  {
+    int rank, size;
+    PetscFunctionBeginUser;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    h = 1.0 / n;
+    test::AddLattice(ps, n, jitter, rank, size);
+    PetscCall(test::Distribute(comm, ps, kKernelSupport * h, decomp, halo));
+    PetscCall(BuildNeighborList(ps, kKernelSupport * h, &nl));
+    PetscCall(BuildStencils(ps, nl, h, &st));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  ~Cloud() { (void)halo.destroy(); }
+  // Fills a scalar field over owned + ghosts from a function of position.
+  template <class F>
+  std::vector<double> scalar(F f) const
+  {
+    std::vector<double> v(ps.numTotal());
+    for (PetscInt i = 0; i < ps.numTotal(); ++i) v[i] = f(ps.x[i]);
+    return v;
+  }
+  // Distance of owned particle i from the cube's boundary.
+  double depth(PetscInt i) const { return std::min(ps.x[i].minCoeff(), 1 - ps.x[i].maxCoeff()); }
+};
+
+template <int Dim>
+void CheckLinearAndQuadraticExactness(double jitter)
+{
+  Cloud<Dim> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, Dim == 2 ? 24 : 10, jitter), 0);
+  GfdOperators<Dim> op(c.ps, c.st);
+  Point<Dim>        a;
+  for (int d = 0; d < Dim; ++d) a[d] = 0.7 - 0.9 * d;
+  const auto   lin = c.scalar([&](const Point<Dim> &x) { return 1.3 + a.dot(x); });
+  const auto   sq  = c.scalar([&](const Point<Dim> &x) { return x.squaredNorm(); });
+  const PetscInt n = c.ps.numOwned();
+  std::vector<double> g(n * Dim), lapLin(n), lapSq(n), div(n);
+  op.gradient(lin.data(), g.data());
+  op.laplacian(lin.data(), 1, lapLin.data());
+  op.laplacian(sq.data(), 1, lapSq.data());
+  // Linear vector field u = A x + b: divergence = trace(A).
+  Tensor<Dim> A;
+  for (int p = 0; p < Dim; ++p)
+    for (int q = 0; q < Dim; ++q) A(p, q) = 0.3 * (p + 1) - 0.2 * q * q;
+  std::vector<double> u(c.ps.numTotal() * Dim);
+  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (A * c.ps.x[i])[d] + 0.5;
+  op.divergence(u.data(), div.data());
+  long noLap = 0;
+  for (PetscInt i = 0; i < n; ++i) {
+    for (int d = 0; d < Dim; ++d) ASSERT_NEAR(g[i * Dim + d], a[d], 1e-11) << "gradient of a linear field, particle " << c.ps.gid[i];
+    ASSERT_NEAR(div[i], A.trace(), 1e-11) << "divergence of a linear field";
+    if (!c.st.hasLaplacian(i)) {
+      ASSERT_LT(c.depth(i), 2 * c.h) << "only one-sided stencils at the cloud's edge lack a Laplacian";
+      ASSERT_TRUE(std::isnan(lapSq[i]));
+      ++noLap;
+      continue;
+    }
+    ASSERT_NEAR(lapLin[i], 0.0, 1e-8) << "Laplacian of a linear field";
+    ASSERT_NEAR(lapSq[i], 2.0 * Dim, 1e-8) << "Laplacian of |x|^2 (sign of eq. 11 fixed)";
+  }
+  long total = 0;
+  MPI_Allreduce(&noLap, &total, 1, MPI_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "%dD jitter %.1f: %ld edge particles without a Laplacian\n", Dim, jitter, total);
+}
+
+} // namespace
+
+TEST(GfdOperators, ExactForLinearAndRadialQuadratic2D) { CheckLinearAndQuadraticExactness<2>(0.0); }
+TEST(GfdOperators, ExactForLinearAndRadialQuadratic2DJittered) { CheckLinearAndQuadraticExactness<2>(0.2); }
+TEST(GfdOperators, ExactForLinearAndRadialQuadratic3D) { CheckLinearAndQuadraticExactness<3>(0.0); }
+TEST(GfdOperators, ExactForLinearAndRadialQuadratic3DJittered) { CheckLinearAndQuadraticExactness<3>(0.2); }
+
+// x^2 alone is not reproduced exactly by eq. 11 on a disordered cloud; away from walls it is close.
+TEST(GfdOperators, LaplacianOfXSquaredInInterior)
+{
+  for (double jitter : {0.0, 0.2}) {
+    Cloud<2> c;
+    ASSERT_EQ(c.build(PETSC_COMM_WORLD, 30, jitter), 0);
+    GfdOperators<2>     op(c.ps, c.st);
+    const auto          f = c.scalar([](const Point<2> &x) { return x[0] * x[0]; });
+    std::vector<double> lap(c.ps.numOwned());
+    op.laplacian(f.data(), 1, lap.data());
+    double worst = 0;
+    for (PetscInt i = 0; i < c.ps.numOwned(); ++i)
+      if (c.depth(i) > 3 * c.h) worst = std::max(worst, std::abs(lap[i] - 2.0));
+    double all = 0;
+    MPI_Allreduce(&worst, &all, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    if (jitter == 0.0) EXPECT_LT(all, 1e-9) << "a regular lattice is symmetric: exact";
+    else EXPECT_LT(all, 0.5) << "jittered interior";
+    PetscPrintf(PETSC_COMM_WORLD, "lap(x^2) interior max |err|, jitter %.1f: %.3e\n", jitter, all);
+  }
+}
+
+// Gradient and Laplacian of sin(pi x) cos(pi y) in the interior as the spacing halves.
+TEST(GfdOperators, ConvergenceOrderForSmoothField)
+{
+  const double pi = M_PI;
+  for (double jitter : {0.0, 0.2}) {
+    std::vector<double> eg, el;
+    for (int n : {20, 40, 80}) {
+      Cloud<2> c;
+      ASSERT_EQ(c.build(PETSC_COMM_WORLD, n, jitter), 0);
+      GfdOperators<2>     op(c.ps, c.st);
+      const auto          f = c.scalar([&](const Point<2> &x) { return std::sin(pi * x[0]) * std::cos(pi * x[1]); });
+      std::vector<double> g(2 * c.ps.numOwned()), lap(c.ps.numOwned());
+      op.gradient(f.data(), g.data());
+      op.laplacian(f.data(), 1, lap.data());
+      double errG = 0, errL = 0;
+      for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+        if (c.depth(i) < 0.2) continue;
+        const Point<2> &x = c.ps.x[i];
+        errG = std::max({errG, std::abs(g[2 * i] - pi * std::cos(pi * x[0]) * std::cos(pi * x[1])),
+                         std::abs(g[2 * i + 1] + pi * std::sin(pi * x[0]) * std::sin(pi * x[1]))});
+        errL = std::max(errL, std::abs(lap[i] + 2 * pi * pi * f[i]));
+      }
+      double gG, gL;
+      MPI_Allreduce(&errG, &gG, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+      MPI_Allreduce(&errL, &gL, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+      eg.push_back(gG);
+      el.push_back(gL);
+    }
+    const double orderG = std::log2(eg[1] / eg[2]), orderL = std::log2(el[1] / el[2]);
+    PetscPrintf(PETSC_COMM_WORLD, "jitter %.1f: grad err %.3e %.3e %.3e (order %.2f); lap err %.3e %.3e %.3e (order %.2f)\n", jitter, eg[0], eg[1], eg[2], orderG,
+                el[0], el[1], el[2], orderL);
+    if (jitter == 0.0) {
+      EXPECT_GT(orderG, 1.9);
+      EXPECT_GT(orderL, 1.9);
+    } else {
+      EXPECT_GT(orderG, 0.9) << "first-order consistent gradient on a disordered cloud";
+    }
+  }
+}
+
+// The distributed operators equal a serial evaluation of the same cloud to round-off.
+TEST(GfdOperators, DistributedEqualsSerial)
+{
+  Cloud<2> par, ser;
+  ASSERT_EQ(par.build(PETSC_COMM_WORLD, 32, 0.2), 0);
+  ASSERT_EQ(ser.build(PETSC_COMM_SELF, 32, 0.2), 0);
+  auto field = [](const Point<2> &x) { return std::exp(x[0]) * std::cos(3 * x[1]); };
+  auto eval  = [&](Cloud<2> &c, std::vector<double> &g, std::vector<double> &lap) {
+    GfdOperators<2> op(c.ps, c.st);
+    const auto      f = c.scalar(field);
+    g.resize(2 * c.ps.numOwned());
+    lap.resize(c.ps.numOwned());
+    op.gradient(f.data(), g.data());
+    op.laplacian(f.data(), 1, lap.data());
+  };
+  std::vector<double> gp, lp, gs, ls;
+  eval(par, gp, lp);
+  eval(ser, gs, ls);
+  // The serial cloud holds every particle in gid order after Migrate.
+  for (PetscInt i = 0; i < par.ps.numOwned(); ++i) {
+    const PetscInt s = par.ps.gid[i];
+    ASSERT_EQ(ser.ps.gid[s], s);
+    EXPECT_NEAR(gp[2 * i], gs[2 * s], 1e-12);
+    EXPECT_NEAR(gp[2 * i + 1], gs[2 * s + 1], 1e-12);
+    if (par.st.hasLaplacian(i)) {
+      EXPECT_NEAR(lp[i], ls[s], 1e-10);
+    } else {
+      EXPECT_FALSE(ser.st.hasLaplacian(s));
+    }
+  }
+}
+
+// Density-weighted forms (eqs. 14, 22): constant gamma scales the plain operators; for a linear
+// gamma and pressure, div(gamma grad p) is recovered in the interior of a lattice.
+TEST(GfdOperators, WeightedOperators)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 40, 0.0), 0);
+  GfdOperators<2> op(c.ps, c.st);
+  const auto      p     = c.scalar([](const Point<2> &x) { return x[0] + 0.25 * x[1] * x[1]; });
+  const auto      g2    = c.scalar([](const Point<2> &) { return 2.5; });
+  const auto      glin  = c.scalar([](const Point<2> &x) { return 1 + 0.5 * x[0]; });
+  const PetscInt  n     = c.ps.numOwned();
+  std::vector<double> a(2 * n), b(2 * n), la(n), lb(n), lw(n);
+  op.gradient(p.data(), a.data());
+  op.weightedGradient(p.data(), g2.data(), b.data());
+  op.laplacian(p.data(), 1, la.data());
+  op.weightedLaplacian(p.data(), g2.data(), lb.data());
+  const auto plin = c.scalar([](const Point<2> &x) { return x[0]; });
+  op.weightedLaplacian(plin.data(), glin.data(), lw.data());
+  for (PetscInt i = 0; i < n; ++i) {
+    EXPECT_NEAR(b[2 * i], 2.5 * a[2 * i], 1e-12);
+    if (!c.st.hasLaplacian(i)) continue;
+    EXPECT_NEAR(lb[i], 2.5 * la[i], 1e-9);
+    if (c.depth(i) > 3 * c.h) {
+      EXPECT_NEAR(lw[i], 0.5, 1e-3) << "div((1 + x/2) grad x) = 1/2";
+    }
+  }
+}
+
+TEST(GfdOperators, SingularMomentMatrixIsAnError)
+{
+  ParticleSet<2> ps;
+  for (int k = 0; k < 4; ++k) ps.addOwned(Point<2>(0.1 * k, 0.05 * k), k, Kind::Fluid); // collinear
+  NeighborList nl;
+  ASSERT_EQ(BuildNeighborList(ps, 1.0, &nl), 0);
+  Stencils<2> st;
+  PetscCallAbort(PETSC_COMM_SELF, PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+  const PetscErrorCode ierr = BuildStencils(ps, nl, 0.3, &st);
+  PetscCallAbort(PETSC_COMM_SELF, PetscPopErrorHandler());
+  EXPECT_EQ(ierr, PETSC_ERR_MAT_LU_ZRPVT);
+}

@@ -1,0 +1,252 @@
+#!/usr/bin/python3
+"""Compare a gfdmix lid-driven cavity run with the Ghia (1982) and Botella & Peyret (1998) centre lines.
+
+Usage:
+    tools/cavity_centerlines.py OUTPUT_DIR [--re 1000] [--time T] [--h H]
+                                [--png FILE] [--table FILE] [--json FILE] [--label TEXT]
+
+Reads `OUTPUT_DIR/gfdmix.xmf` (tools/xdmf_reader.py), takes the snapshot at the last time (or the one
+nearest --time), and samples u(y) on x = 0.5 and v(x) on y = 0.5 at the reference points.
+
+Interpolation (particles -> sample point x): first-order (linear) moving least squares. The value at x is
+a0 of the fit f(x_j) ~ a0 + a.(x_j - x) that minimises sum_j W(|x_j - x|, h) (f_j - a0 - a.(x_j - x))^2,
+with W the quintic kernel of the paper's eq. (8), support 3h. Its normalisation constant cancels, so it is
+left out. It is exact for linear fields, matches the GFD gradient's order, and needs no particle at the
+sample point. Particles used: fluid and wall (kind 0, 1); wall particles carry the wall velocity, so the
+fit sees the boundary condition. Dummy particles (kind 2) are skipped: they hold extrapolated values, not
+the solution. h is the detected mean spacing sqrt(cavity area / (N_fluid + N_wall / 2)) unless --h is
+given. A singular fit (fewer than 3 non-collinear neighbours) is an error, never a silent value.
+
+Error measure (../shared/notes/method.md, section 7), per reference and per line:
+    max_k |u(y_k) - u_ref(y_k)| / (max u_ref - min u_ref)   and the RMS of the same normalised differences.
+All 17 points count, the wall points (0 and 1) included. Ghia is reported because the paper uses it; for
+Re = 1000 Botella & Peyret is reported too and is the one to judge convergence by (docs/verification.md).
+"""
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import xdmf_reader  # noqa: E402
+
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "cases" / "reference"
+GHIA_RE = (100, 1000, 3200, 5000, 7500, 10000)
+CORRECTED = {3200, 10000}          # Ghia's printed u tables with a misprint (cases/reference/README.md)
+SUPPORT = 3.0                      # kernel support radius in units of h, eq. (8)
+KINDS_USED = (0, 1)                # fluid, wall; dummies (2) are skipped
+DENSE_POINTS = 201
+
+
+def quintic_kernel(q):
+    """Eq. (8) without its normalisation constant (it cancels in the MLS fit)."""
+    q = np.asarray(q, dtype=float)
+    w = np.clip(3 - q, 0, None) ** 5
+    w -= 6 * np.clip(2 - q, 0, None) ** 5
+    w += 15 * np.clip(1 - q, 0, None) ** 5
+    return w
+
+
+def mean_spacing(kind, area=1.0):
+    """sqrt(area per particle): a fluid particle owns dx^2, a wall particle on the boundary half of it.
+
+    This recovers the initial spacing dx (which the solver's h is set from) also after the particles have
+    moved, where the nearest-neighbour distance of a disordered cloud would underestimate it by ~15 %.
+    """
+    n_fluid, n_wall = np.count_nonzero(kind == 0), np.count_nonzero(kind == 1)
+    return float(np.sqrt(area / (n_fluid + 0.5 * n_wall)))
+
+
+def mls_linear(points, values, targets, h):
+    """Linear MLS reconstruction of `values` (length N) at `targets` (M x d); see module docstring."""
+    out = np.empty(len(targets))
+    for m, x in enumerate(targets):
+        r = (points - x) / h                       # scaled offsets keep the moment matrix O(1)
+        q = np.sqrt((r ** 2).sum(axis=1))
+        near = q < SUPPORT
+        w = quintic_kernel(q[near])
+        basis = np.column_stack([np.ones(near.sum()), r[near]])
+        moment = basis.T @ (w[:, None] * basis)
+        if near.sum() <= points.shape[1] or np.linalg.cond(moment) > 1e10:
+            raise ValueError(f"MLS fit at {x} is singular ({near.sum()} neighbours within {SUPPORT:g}h)")
+        out[m] = np.linalg.solve(moment, basis.T @ (w * values[near]))[0]
+    return out
+
+
+def read_table(path):
+    """Two-column reference CSV -> (coordinates, values)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))[1:]
+    data = np.array(rows, dtype=float)
+    return data[:, 0], data[:, 1]
+
+
+def load_references(re):
+    """{name: {"citation", "u": (y, u), "v": (x, v)}} for the references available at this Re."""
+    if re not in GHIA_RE:
+        raise SystemExit(f"no Ghia table for Re = {re}; available: {', '.join(map(str, GHIA_RE))}")
+    u_file = f"ghia1982_re{re}_u{'_corrected' if re in CORRECTED else ''}.csv"
+    refs = {"ghia1982": {"short": "Ghia et al. 1982",
+                         "citation": "Ghia, Ghia & Shin (1982), J. Comput. Phys. 48:387-411",
+                         "u": read_table(REFERENCE_DIR / u_file),
+                         "v": read_table(REFERENCE_DIR / f"ghia1982_re{re}_v.csv")}}
+    if re == 1000:
+        refs["botella1998"] = {"short": "Botella & Peyret 1998",
+                               "citation": "Botella & Peyret (1998), Comput. Fluids 27:421-433",
+                               "u": read_table(REFERENCE_DIR / "botella1998_re1000_u.csv"),
+                               "v": read_table(REFERENCE_DIR / "botella1998_re1000_v.csv")}
+    return refs
+
+
+def line_errors(sampled, reference):
+    """Section 7 error of one line: differences normalised by the reference line's range."""
+    sampled, reference = np.asarray(sampled, float), np.asarray(reference, float)
+    scale = reference.max() - reference.min()
+    diff = (sampled - reference) / scale
+    k = int(np.argmax(np.abs(diff)))
+    return {"range": float(scale), "normalised_difference": diff.tolist(), "max": float(abs(diff[k])),
+            "argmax": k, "rms": float(np.sqrt(np.mean(diff ** 2)))}
+
+
+def line_points(line, coords):
+    """Sample points on the centre line: u on x = 0.5 at heights y, v on y = 0.5 at abscissae x."""
+    coords = np.asarray(coords, float)
+    half = np.full_like(coords, 0.5)
+    return np.column_stack([half, coords] if line == "u" else [coords, half])
+
+
+def compare(snapshot, re, h=None):
+    """Sample the snapshot at every reference point and measure the errors; returns the JSON record."""
+    refs = load_references(re)
+    kind = np.asarray(snapshot.attributes["kind"]).ravel()
+    keep = np.isin(kind, KINDS_USED)
+    points = snapshot.position[keep, :2]
+    if np.abs(snapshot.position[:, 2]).max() > 0:
+        raise SystemExit("3D snapshot: the cavity centre-line comparison is 2D only")
+    velocity = np.asarray(snapshot.attributes["velocity"])[keep, :2]
+    h_source = "--h" if h else "mean spacing sqrt(1 / (N_fluid + N_wall / 2))"
+    h = h or mean_spacing(kind)
+    component = {"u": 0, "v": 1}
+    record = {"time": snapshot.time, "re": re, "h": h, "h_source": h_source, "support": SUPPORT * h,
+              "particles_used": int(keep.sum()), "references": {}, "dense": {}}
+    dense = np.linspace(0.0, 1.0, DENSE_POINTS)
+    for line, c in component.items():
+        record["dense"][line] = {"coordinate": dense.tolist(),
+                                 "sampled": mls_linear(points, velocity[:, c],
+                                                       line_points(line, dense), h).tolist()}
+    for name, ref in refs.items():
+        lines = {}
+        for line, c in component.items():
+            coords, values = ref[line]
+            sampled = mls_linear(points, velocity[:, c], line_points(line, coords), h)
+            err = line_errors(sampled, values)
+            lines[line] = {"coordinate_name": "y" if line == "u" else "x", "coordinate": coords.tolist(),
+                           "reference": values.tolist(), "sampled": sampled.tolist(), **err,
+                           "at": float(coords[err["argmax"]])}
+        worst = max(lines, key=lambda l: lines[l]["max"])
+        record["references"][name] = {"short": ref["short"], "citation": ref["citation"], "lines": lines,
+                                      "worst_line": worst, "worst_max": lines[worst]["max"]}
+    return record
+
+
+def table_rows(record):
+    rows = []
+    for ref in record["references"].values():
+        for line, e in ref["lines"].items():
+            rows.append((ref["short"], f"{line}({e['coordinate_name']})", f"{100 * e['max']:.2f} %",
+                         f"{e['coordinate_name']} = {e['at']:.4f}", f"{100 * e['rms']:.2f} %"))
+    return rows
+
+
+HEADER = ("reference", "line", "max error", "at", "RMS error")
+
+
+def heading(record):
+    return (f"{record['label'] + ': ' if record.get('label') else ''}t = {record['time']:g}, "
+            f"Re = {record['re']}, h = {record['h']:.4g} ({record['h_source']}), "
+            f"support 3h, {record['particles_used']} fluid+wall particles")
+
+
+def worst_lines(record):
+    """The headline number per reference: the larger of the two lines' max errors."""
+    return "; ".join(f"{ref['short']}: {100 * ref['worst_max']:.2f} % ({ref['worst_line']}-line)"
+                     for ref in record["references"].values())
+
+
+def print_table(record):
+    rows = [HEADER] + table_rows(record)
+    widths = [max(len(r[i]) for r in rows) for i in range(len(HEADER))]
+    print(heading(record))
+    for r in rows:
+        print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip())
+    print(f"larger of the two lines: {worst_lines(record)}")
+
+
+def write_markdown(record, path):
+    lines = [f"Centre-line errors, {heading(record)}. Error = |u - u_ref| / (max u_ref - min u_ref) "
+             f"at the 17 reference points; linear MLS interpolation.", "",
+             "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    lines += ["| " + " | ".join(r) + " |" for r in table_rows(record)]
+    lines += ["", f"Larger of the two lines: {worst_lines(record)}."]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_png(record, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (ax_u, ax_v) = plt.subplots(1, 2, figsize=(10, 4.5))
+    style = {"ghia1982": dict(marker="o", mfc="none", mec="k", ls="none", label="Ghia et al. 1982"),
+             "botella1998": dict(marker="x", color="tab:red", ls="none", label="Botella & Peyret 1998")}
+    label = record.get("label") or "gfdmix"
+    dense = record["dense"]
+    # u(y) is drawn with y upwards, as the line runs through the cavity.
+    ax_u.plot(dense["u"]["sampled"], dense["u"]["coordinate"], "-", color="tab:blue", label=label)
+    ax_v.plot(dense["v"]["coordinate"], dense["v"]["sampled"], "-", color="tab:blue", label=label)
+    for name, ref in record["references"].items():
+        u, v = ref["lines"]["u"], ref["lines"]["v"]
+        ax_u.plot(u["reference"], u["coordinate"], **style[name])
+        ax_v.plot(v["coordinate"], v["reference"], **style[name])
+    ax_u.set(xlabel="u", ylabel="y", title="u on x = 0.5")
+    ax_v.set(xlabel="x", ylabel="v", title="v on y = 0.5")
+    for ax in (ax_u, ax_v):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Lid-driven cavity, Re = {record['re']}, t = {record['time']:g}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("output_dir", type=Path, help="folder holding gfdmix.xmf and its snapshots")
+    p.add_argument("--re", type=int, default=1000, help="Reynolds number of the reference (default 1000)")
+    p.add_argument("--time", type=float, help="snapshot time (nearest is taken; default: last)")
+    p.add_argument("--h", type=float, help="MLS smoothing length (default: detected mean spacing)")
+    p.add_argument("--png", type=Path, help="write the two-panel profile figure here")
+    p.add_argument("--table", type=Path, help="write the error table as Markdown here")
+    p.add_argument("--json", type=Path, help="write every sampled value and error here")
+    p.add_argument("--label", default="", help="name of this run in the table and the figure legend")
+    args = p.parse_args(argv)
+
+    xmf = args.output_dir / "gfdmix.xmf"
+    entries = xdmf_reader.read_series(xmf)
+    entry = xdmf_reader.last_entry(entries) if args.time is None else xdmf_reader.entry_at(entries, args.time)
+    record = compare(xdmf_reader.load_snapshot(xmf, entry), args.re, args.h)
+    record.update(label=args.label, xmf=str(xmf))
+    print_table(record)
+    if args.table:
+        write_markdown(record, args.table)
+    if args.json:
+        args.json.write_text(json.dumps(record, indent=1) + "\n")
+    if args.png:
+        write_png(record, args.png)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
