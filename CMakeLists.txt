@@ -22,6 +22,15 @@ add_library(gfdmix_core
   src/gfd/operators.cpp
   src/io/snapshot_writer.cpp
   src/io/xdmf_series.cpp
+  src/physics/viscosity.cpp
+  src/physics/body_force.cpp
+  src/physics/term_registry.cpp
+  src/scenes/cavity.cpp
+  src/solver/projection.cpp
+  src/solver/time_step.cpp
+  src/solver/shifting.cpp
+  src/app/simulation.cpp
+  src/app/frozen_step_operator.cpp
 )
 target_include_directories(gfdmix_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(gfdmix_core PUBLIC cxx_std_17)

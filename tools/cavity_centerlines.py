@@ -2,20 +2,29 @@
 """Compare a gfdmix lid-driven cavity run with the Ghia (1982) and Botella & Peyret (1998) centre lines.
 
 Usage:
-    tools/cavity_centerlines.py OUTPUT_DIR [--re 1000] [--time T] [--h H]
+    tools/cavity_centerlines.py OUTPUT_DIR [--re 1000] [--time T] [--h H] [--fit {linear,quadratic}]
                                 [--png FILE] [--table FILE] [--json FILE] [--label TEXT]
 
 Reads `OUTPUT_DIR/gfdmix.xmf` (tools/xdmf_reader.py), takes the snapshot at the last time (or the one
 nearest --time), and samples u(y) on x = 0.5 and v(x) on y = 0.5 at the reference points.
 
-Interpolation (particles -> sample point x): first-order (linear) moving least squares. The value at x is
-a0 of the fit f(x_j) ~ a0 + a.(x_j - x) that minimises sum_j W(|x_j - x|, h) (f_j - a0 - a.(x_j - x))^2,
-with W the quintic kernel of the paper's eq. (8), support 3h. Its normalisation constant cancels, so it is
-left out. It is exact for linear fields, matches the GFD gradient's order, and needs no particle at the
-sample point. Particles used: fluid and wall (kind 0, 1); wall particles carry the wall velocity, so the
-fit sees the boundary condition. Dummy particles (kind 2) are skipped: they hold extrapolated values, not
-the solution. h is the detected mean spacing sqrt(cavity area / (N_fluid + N_wall / 2)) unless --h is
-given. A singular fit (fewer than 3 non-collinear neighbours) is an error, never a silent value.
+Interpolation (particles -> sample point x): moving least squares. The value at x is a0 of the fit
+f(x_j) ~ a0 + a.p(x_j - x) that minimises sum_j W(|x_j - x|, h) (f_j - a0 - a.p(x_j - x))^2, with W the
+quintic kernel of the paper's eq. (8), support 3h (its normalisation constant cancels, so it is left out),
+and p the basis without its constant:
+    --fit quadratic (default): p(r) = (rx, ry, rx^2, rx ry, ry^2), exact for quadratic fields;
+    --fit linear:              p(r) = (rx, ry), exact for linear fields.
+Offsets are scaled by h so the moment matrix is O(1). The linear fit smooths a profile's curvature over the
+support, which at the coarse spacings costs several per cent of the velocity range on its own
+(docs/interpolation_floor.md); the quadratic fit removes that leading error. Neither needs a particle at the
+sample point. Where the quadratic moment matrix is singular or ill-conditioned (condition number above
+1e10, or fewer than 6 neighbours) the linear fit is used at that point, with a warning on stderr and an entry
+in the JSON's "linear_fallbacks"; a singular linear fit (fewer than 3 non-collinear neighbours) is an error,
+never a silent value. Particles used: fluid and wall (kind 0, 1); wall particles carry the wall velocity, so
+the fit sees the boundary condition. Dummy particles (kind 2) are skipped: they hold extrapolated values,
+not the solution. h is the detected fluid spacing sqrt(cavity area / N_fluid) unless --h is given: the
+solver's fluid lattice ((i + 1/2) dx, (j + 1/2) dx) tiles the cavity on its own, so this is its dx, and the
+cavity case sets h = dx (-h_factor 1).
 
 Error measure (../shared/notes/method.md, section 7), per reference and per line:
     max_k |u(y_k) - u_ref(y_k)| / (max u_ref - min u_ref)   and the RMS of the same normalised differences.
@@ -38,6 +47,9 @@ GHIA_RE = (100, 1000, 3200, 5000, 7500, 10000)
 CORRECTED = {3200, 10000}          # Ghia's printed u tables with a misprint (cases/reference/README.md)
 SUPPORT = 3.0                      # kernel support radius in units of h, eq. (8)
 KINDS_USED = (0, 1)                # fluid, wall; dummies (2) are skipped
+FITS = ("linear", "quadratic")
+BASIS = {"linear": "1, dx, dy", "quadratic": "1, dx, dy, dx^2, dx dy, dy^2"}
+CONDITION_LIMIT = 1e10             # moment matrices worse than this count as singular
 DENSE_POINTS = 201
 
 
@@ -51,29 +63,74 @@ def quintic_kernel(q):
 
 
 def mean_spacing(kind, area=1.0):
-    """sqrt(area per particle): a fluid particle owns dx^2, a wall particle on the boundary half of it.
+    """sqrt(area per fluid particle): each fluid particle of the lattice ((i + 1/2) dx, (j + 1/2) dx) owns
+    one dx^2 cell and the n^2 cells tile the cavity, so this is dx. The wall particles on the boundary
+    lines lie on the cells' outer edges and own no area of their own.
 
-    This recovers the initial spacing dx (which the solver's h is set from) also after the particles have
-    moved, where the nearest-neighbour distance of a disordered cloud would underestimate it by ~15 %.
+    Counting (not nearest-neighbour distances) recovers the initial spacing dx, which the solver's h is
+    set from, also after the particles have moved, where the nearest-neighbour distance of a disordered
+    cloud would underestimate it by ~15 %.
     """
-    n_fluid, n_wall = np.count_nonzero(kind == 0), np.count_nonzero(kind == 1)
-    return float(np.sqrt(area / (n_fluid + 0.5 * n_wall)))
+    n_fluid = np.count_nonzero(kind == 0)
+    if n_fluid == 0:
+        raise ValueError("no fluid particles (kind 0): cannot detect the spacing, give --h")
+    return float(np.sqrt(area / n_fluid))
 
 
-def mls_linear(points, values, targets, h):
-    """Linear MLS reconstruction of `values` (length N) at `targets` (M x d); see module docstring."""
-    out = np.empty(len(targets))
+def mls_basis(r, fit):
+    """MLS basis evaluated at the scaled offsets r (n x d); the quadratic one is 2D."""
+    columns = [np.ones(len(r))] + [r[:, i] for i in range(r.shape[1])]
+    if fit == "quadratic":
+        if r.shape[1] != 2:
+            raise ValueError("the quadratic MLS basis is 2D only")
+        columns += [r[:, 0] ** 2, r[:, 0] * r[:, 1], r[:, 1] ** 2]
+    elif fit != "linear":
+        raise ValueError(f"unknown MLS fit {fit!r}: expected one of {', '.join(FITS)}")
+    return np.column_stack(columns)
+
+
+def _weighted_fit(r, w, f, fit):
+    """a0 of one weighted least-squares fit, or None if its moment matrix is singular; and its condition."""
+    basis = mls_basis(r, fit)
+    if len(w) < basis.shape[1]:
+        return None, float("inf")
+    moment = basis.T @ (w[:, None] * basis)
+    condition = float(np.linalg.cond(moment))
+    if not np.isfinite(condition) or condition > CONDITION_LIMIT:
+        return None, condition
+    return float(np.linalg.solve(moment, basis.T @ (w * f))[0]), condition
+
+
+def mls(points, values, targets, h, fit="quadratic"):
+    """MLS reconstruction of `values` (length N) at `targets` (M x d); see module docstring.
+
+    Returns (sampled values, fallbacks): fallbacks lists (target index, condition number of the quadratic
+    moment matrix) for every target where the quadratic fit was singular and the linear one was used.
+    """
+    out, fallbacks = np.empty(len(targets)), []
     for m, x in enumerate(targets):
         r = (points - x) / h                       # scaled offsets keep the moment matrix O(1)
         q = np.sqrt((r ** 2).sum(axis=1))
         near = q < SUPPORT
-        w = quintic_kernel(q[near])
-        basis = np.column_stack([np.ones(near.sum()), r[near]])
-        moment = basis.T @ (w[:, None] * basis)
-        if near.sum() <= points.shape[1] or np.linalg.cond(moment) > 1e10:
+        r, w, f = r[near], quintic_kernel(q[near]), values[near]
+        value, condition = _weighted_fit(r, w, f, fit)
+        if value is None and fit == "quadratic":
+            fallbacks.append((m, condition))
+            value, _ = _weighted_fit(r, w, f, "linear")
+        if value is None:
             raise ValueError(f"MLS fit at {x} is singular ({near.sum()} neighbours within {SUPPORT:g}h)")
-        out[m] = np.linalg.solve(moment, basis.T @ (w * values[near]))[0]
-    return out
+        out[m] = value
+    return out, fallbacks
+
+
+def mls_linear(points, values, targets, h):
+    """Linear MLS reconstruction (exact for linear fields)."""
+    return mls(points, values, targets, h, "linear")[0]
+
+
+def mls_quadratic(points, values, targets, h):
+    """Quadratic MLS reconstruction (exact for quadratic fields); linear where the quadratic is singular."""
+    return mls(points, values, targets, h, "quadratic")[0]
 
 
 def read_table(path):
@@ -118,8 +175,10 @@ def line_points(line, coords):
     return np.column_stack([half, coords] if line == "u" else [coords, half])
 
 
-def compare(snapshot, re, h=None):
+def compare(snapshot, re, h=None, fit="quadratic"):
     """Sample the snapshot at every reference point and measure the errors; returns the JSON record."""
+    if fit not in FITS:
+        raise ValueError(f"unknown MLS fit {fit!r}: expected one of {', '.join(FITS)}")
     refs = load_references(re)
     kind = np.asarray(snapshot.attributes["kind"]).ravel()
     keep = np.isin(kind, KINDS_USED)
@@ -127,25 +186,40 @@ def compare(snapshot, re, h=None):
     if np.abs(snapshot.position[:, 2]).max() > 0:
         raise SystemExit("3D snapshot: the cavity centre-line comparison is 2D only")
     velocity = np.asarray(snapshot.attributes["velocity"])[keep, :2]
-    h_source = "--h" if h else "mean spacing sqrt(1 / (N_fluid + N_wall / 2))"
+    h_source = "--h" if h else "fluid spacing sqrt(1 / N_fluid)"
     h = h or mean_spacing(kind)
     component = {"u": 0, "v": 1}
     record = {"time": snapshot.time, "re": re, "h": h, "h_source": h_source, "support": SUPPORT * h,
-              "particles_used": int(keep.sum()), "references": {}, "dense": {}}
+              "fit": fit, "fit_basis": BASIS[fit], "condition_limit": CONDITION_LIMIT,
+              "particles_used": int(keep.sum()), "references": {}, "dense": {}, "linear_fallbacks": []}
+
+    def sample(line, coords, where):
+        targets = line_points(line, coords)
+        sampled, fallbacks = mls(points, velocity[:, component[line]], targets, h, fit)
+        for m, condition in fallbacks:
+            record["linear_fallbacks"].append({"set": where, "line": line, "point": targets[m].tolist(),
+                                               "condition": condition})
+        if fallbacks:
+            shown = ", ".join(f"({targets[m][0]:.4f}, {targets[m][1]:.4f})" for m, _ in fallbacks[:5])
+            print(f"warning: {where}: quadratic MLS moment matrix singular or ill-conditioned at "
+                  f"{len(fallbacks)} point(s), linear fit used there: {shown}"
+                  f"{', ...' if len(fallbacks) > 5 else ''} (all listed in the JSON's linear_fallbacks)",
+                  file=sys.stderr)
+        return sampled, len(fallbacks)
+
     dense = np.linspace(0.0, 1.0, DENSE_POINTS)
-    for line, c in component.items():
-        record["dense"][line] = {"coordinate": dense.tolist(),
-                                 "sampled": mls_linear(points, velocity[:, c],
-                                                       line_points(line, dense), h).tolist()}
+    for line in component:
+        sampled, _ = sample(line, dense, f"dense {line}-line")
+        record["dense"][line] = {"coordinate": dense.tolist(), "sampled": sampled.tolist()}
     for name, ref in refs.items():
         lines = {}
-        for line, c in component.items():
+        for line in component:
             coords, values = ref[line]
-            sampled = mls_linear(points, velocity[:, c], line_points(line, coords), h)
+            sampled, n_fallback = sample(line, coords, f"{name} {line}-line")
             err = line_errors(sampled, values)
             lines[line] = {"coordinate_name": "y" if line == "u" else "x", "coordinate": coords.tolist(),
                            "reference": values.tolist(), "sampled": sampled.tolist(), **err,
-                           "at": float(coords[err["argmax"]])}
+                           "at": float(coords[err["argmax"]]), "linear_fallbacks": n_fallback}
         worst = max(lines, key=lambda l: lines[l]["max"])
         record["references"][name] = {"short": ref["short"], "citation": ref["citation"], "lines": lines,
                                       "worst_line": worst, "worst_max": lines[worst]["max"]}
@@ -164,10 +238,17 @@ def table_rows(record):
 HEADER = ("reference", "line", "max error", "at", "RMS error")
 
 
+def fit_description(record):
+    """E.g. "quadratic MLS fit", with the number of points where it fell back to linear."""
+    text = f"{record['fit']} MLS fit"
+    n = len(record.get("linear_fallbacks", []))
+    return text + (f" (linear at {n} singular point{'s' if n > 1 else ''})" if n else "")
+
+
 def heading(record):
     return (f"{record['label'] + ': ' if record.get('label') else ''}t = {record['time']:g}, "
-            f"Re = {record['re']}, h = {record['h']:.4g} ({record['h_source']}), "
-            f"support 3h, {record['particles_used']} fluid+wall particles")
+            f"Re = {record['re']}, {fit_description(record)}, h = {record['h']:.4g} "
+            f"({record['h_source']}), support 3h, {record['particles_used']} fluid+wall particles")
 
 
 def worst_lines(record):
@@ -187,7 +268,7 @@ def print_table(record):
 
 def write_markdown(record, path):
     lines = [f"Centre-line errors, {heading(record)}. Error = |u - u_ref| / (max u_ref - min u_ref) "
-             f"at the 17 reference points; linear MLS interpolation.", "",
+             f"at the 17 reference points.", "",
              "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in table_rows(record)]
     lines += ["", f"Larger of the two lines: {worst_lines(record)}."]
@@ -215,7 +296,7 @@ def write_png(record, path):
     for ax in (ax_u, ax_v):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(f"Lid-driven cavity, Re = {record['re']}, t = {record['time']:g}")
+    fig.suptitle(f"Lid-driven cavity, Re = {record['re']}, t = {record['time']:g}, {fit_description(record)}")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -227,6 +308,8 @@ def main(argv=None):
     p.add_argument("--re", type=int, default=1000, help="Reynolds number of the reference (default 1000)")
     p.add_argument("--time", type=float, help="snapshot time (nearest is taken; default: last)")
     p.add_argument("--h", type=float, help="MLS smoothing length (default: detected mean spacing)")
+    p.add_argument("--fit", choices=FITS, default="quadratic",
+                   help="MLS basis: quadratic (default, exact for quadratic fields) or linear")
     p.add_argument("--png", type=Path, help="write the two-panel profile figure here")
     p.add_argument("--table", type=Path, help="write the error table as Markdown here")
     p.add_argument("--json", type=Path, help="write every sampled value and error here")
@@ -236,7 +319,7 @@ def main(argv=None):
     xmf = args.output_dir / "gfdmix.xmf"
     entries = xdmf_reader.read_series(xmf)
     entry = xdmf_reader.last_entry(entries) if args.time is None else xdmf_reader.entry_at(entries, args.time)
-    record = compare(xdmf_reader.load_snapshot(xmf, entry), args.re, args.h)
+    record = compare(xdmf_reader.load_snapshot(xmf, entry), args.re, args.h, args.fit)
     record.update(label=args.label, xmf=str(xmf))
     print_table(record)
     if args.table:

@@ -69,7 +69,7 @@ void GfdOperators<Dim>::gradientTensor(const double *u, double *out) const
 }
 
 template <int Dim>
-void GfdOperators<Dim>::divergence(const double *u, double *out) const
+void GfdOperators<Dim>::divergence(const double *u, double *out, bool fluidOnly) const
 {
   const NeighborList     &nl = *st_.nl;
   std::vector<Point<Dim>> g;
@@ -78,6 +78,7 @@ void GfdOperators<Dim>::divergence(const double *u, double *out) const
     double s = 0;
     for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const PetscInt j = nl.index[k];
+      if (fluidOnly && !isFluid(ps_.kind[j])) continue;
       for (int d = 0; d < Dim; ++d) s += g[k - nl.offset[i]][d] * (u[i * Dim + d] - u[j * Dim + d]);
     }
     out[i] = s;

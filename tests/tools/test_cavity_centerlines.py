@@ -3,12 +3,17 @@
 
 It writes a synthetic gfdmix output folder (HDF5 snapshots + gfdmix.xmf in the solver's format) holding
 a linear velocity field u = A + B y, v = C + D x on a jittered particle lattice, with dummy particles
-outside the cavity carrying garbage. Linear MLS must then reproduce the field exactly at every reference
+outside the cavity carrying garbage. Both MLS fits must then reproduce the field exactly at every reference
 point, so the reported errors must equal those worked out here by hand from the reference tables.
+On the solver's layout (fluid at (i + 1/2) dx jittered by +-20 %, wall particles on the boundary lines at
+spacing dx) the quadratic fit must reproduce a quadratic field to 1e-10 at every sample point, the wall
+points y = 0, 1 and x = 0, 1 included, and the linear fit a linear one.
 
 Run: /usr/bin/python3 tests/tools/test_cavity_centerlines.py   (exit status 1 if any check fails)
 """
+import contextlib
 import csv
+import io
 import json
 import math
 import subprocess
@@ -24,12 +29,16 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.dont_write_bytecode = True                 # leave no __pycache__ in the source tree
 sys.path.insert(0, str(ROOT / "tools"))
 import cavity_centerlines as cc  # noqa: E402
+import interpolation_floor  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 DX = 0.05
 FIELDS = {1.0: (-0.3, 0.8, 0.25, -0.6), 2.5: (0.1, -0.45, -0.2, 0.35)}   # time -> A, B, C, D
 LAST = max(FIELDS)
 TOL = 1e-12
+QUADRATIC_TOL = 1e-10
+# u and v = c0 + c1 x + c2 y + c3 x^2 + c4 x y + c5 y^2
+QUADRATIC = {"u": (0.2, -0.7, 0.4, 1.3, -0.9, 2.1), "v": (-0.1, 0.5, -0.8, -1.7, 1.1, 0.6)}
 
 
 def cavity_cloud(seed=7):
@@ -48,6 +57,49 @@ def cavity_cloud(seed=7):
     pos = np.concatenate([fluid, wall, dummy])
     kind = np.repeat([0, 1, 2], [len(fluid), len(wall), len(dummy)]).astype(np.int32)
     return np.column_stack([pos, np.zeros(len(pos))]), kind
+
+
+def staggered_cloud(seed=11):
+    """The solver's layout: fluid at ((i + 1/2) dx, (j + 1/2) dx) jittered by +-20 % dx, wall particles on
+    the four boundary lines at k dx (kind 1), two dummy layers outside (kind 2)."""
+    rng = np.random.default_rng(seed)
+    n = round(1 / DX)
+    g = (np.arange(n) + 0.5) * DX
+    fluid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    fluid += rng.uniform(-0.2 * DX, 0.2 * DX, fluid.shape)
+    s = np.arange(n) * DX
+    wall = np.concatenate([np.column_stack([s, 0 * s]), np.column_stack([1 + 0 * s, s]),
+                           np.column_stack([1 - s, 1 + 0 * s]), np.column_stack([0 * s, 1 - s])])
+    e = np.arange(-2, n + 3) * DX
+    ring = np.stack(np.meshgrid(e, e), axis=-1).reshape(-1, 2)
+    dummy = ring[(ring.min(axis=1) < -1e-9) | (ring.max(axis=1) > 1 + 1e-9)]
+    pos = np.concatenate([fluid, wall, dummy])
+    kind = np.repeat([0, 1, 2], [len(fluid), len(wall), len(dummy)]).astype(np.int32)
+    return np.column_stack([pos, np.zeros(len(pos))]), kind
+
+
+def quadratic(c, x, y):
+    return c[0] + c[1] * x + c[2] * y + c[3] * x * x + c[4] * x * y + c[5] * y * y
+
+
+def quadratic_velocity(pos, kind):
+    x, y = pos[:, 0], pos[:, 1]
+    vel = np.column_stack([quadratic(QUADRATIC["u"], x, y), quadratic(QUADRATIC["v"], x, y),
+                           np.zeros(len(pos))])
+    vel[kind == 2] = 1e3
+    return vel
+
+
+def snapshot_of(pos, kind, vel, time=0.0):
+    return xdmf_reader.Snapshot(time, pos, {"velocity": vel, "kind": kind})
+
+
+def sample_points(record):
+    """Every sampled point of a compare() record: (line, coordinates on the line, sampled values)."""
+    sets = [record["dense"]] + [ref["lines"] for ref in record["references"].values()]
+    for lines in sets:
+        for line, e in lines.items():
+            yield line, np.array(e["coordinate"]), np.array(e["sampled"])
 
 
 def linear_velocity(pos, kind, coeffs):
@@ -128,16 +180,47 @@ def test_kernel_shape(_):
 def test_mls_exact_for_linear_field(folder):
     snap = xdmf_reader.load_snapshot(folder / "gfdmix.xmf",
                                      xdmf_reader.last_entry(xdmf_reader.read_series(folder / "gfdmix.xmf")))
-    record = cc.compare(snap, 1000)
     a, b, c, d = FIELDS[LAST]
-    for ref in record["references"].values():
-        for line, e in ref["lines"].items():
-            s = np.array(e["coordinate"])
+    for fit in cc.FITS:
+        record = cc.compare(snap, 1000, fit=fit)
+        assert record["fit"] == fit and not record["linear_fallbacks"], (fit, record["linear_fallbacks"])
+        for line, s, sampled in sample_points(record):
             exact = a + b * s if line == "u" else c + d * s
-            worst = np.abs(np.array(e["sampled"]) - exact).max()
-            assert worst < TOL, f"{line}: MLS off by {worst:.2e}"
-    assert abs(record["h"] - DX) < 0.01 * DX, record["h"]     # spacing detected from counts
-    assert record["particles_used"] == int(np.isin(snap.attributes["kind"], (0, 1)).sum())
+            worst = np.abs(sampled - exact).max()
+            assert worst < TOL, f"{fit} {line}: MLS off by {worst:.2e}"
+        assert record["particles_used"] == int(np.isin(snap.attributes["kind"], (0, 1)).sum())
+
+
+def test_linear_exact_on_solver_layout(_):
+    pos, kind = staggered_cloud()
+    a, b, c, d = FIELDS[LAST]
+    snap = snapshot_of(pos, kind, linear_velocity(pos, kind, FIELDS[LAST]))
+    record = cc.compare(snap, 1000, fit="linear")
+    assert abs(record["h"] - DX) < 1e-12, record["h"]          # spacing detected from the fluid count
+    for line, s, sampled in sample_points(record):
+        exact = a + b * s if line == "u" else c + d * s
+        worst = np.abs(sampled - exact).max()
+        assert worst < TOL, f"{line}: linear MLS off by {worst:.2e}"
+
+
+def test_quadratic_exact_for_quadratic_field(_):
+    """Quadratic MLS is exact to 1e-10 on the jittered solver layout, wall points included; linear is not."""
+    pos, kind = staggered_cloud()
+    snap = snapshot_of(pos, kind, quadratic_velocity(pos, kind))
+    record = cc.compare(snap, 1000, fit="quadratic")
+    assert not record["linear_fallbacks"], record["linear_fallbacks"]
+    checked_walls = set()
+    for line, s, sampled in sample_points(record):
+        x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
+        worst = np.abs(sampled - quadratic(QUADRATIC[line], x, y)).max()
+        assert worst < QUADRATIC_TOL, f"{line}: quadratic MLS off by {worst:.2e}"
+        checked_walls |= {(line, w) for w in (0.0, 1.0) if np.any(s == w)}
+    assert checked_walls == {(l, w) for l in "uv" for w in (0.0, 1.0)}, checked_walls
+    worst = 0.0
+    for line, s, sampled in sample_points(cc.compare(snap, 1000, fit="linear")):
+        x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
+        worst = max(worst, np.abs(sampled - quadratic(QUADRATIC[line], x, y)).max())
+    assert worst > 1e-4, f"linear MLS unexpectedly exact for a quadratic field ({worst:.2e})"
 
 
 def test_singular_fit_is_an_error(_):
@@ -149,10 +232,75 @@ def test_singular_fit_is_an_error(_):
     raise AssertionError("a collinear stencil was accepted")
 
 
+def test_quadratic_falls_back_to_linear(_):
+    """Two parallel rows lie on a degenerate conic: the quadratic moment matrix is singular, the linear
+    one is not. The linear value is used, and the point is reported."""
+    x = np.linspace(0, 1, 21)
+    rows = np.concatenate([np.column_stack([x, 0 * x]), np.column_stack([x, 0.05 + 0 * x])])
+    f = 0.3 + 0.7 * rows[:, 0] - 1.1 * rows[:, 1]
+    value, fallbacks = cc.mls(rows, f, np.array([[0.5, 0.02]]), 0.05, "quadratic")
+    assert len(fallbacks) == 1 and fallbacks[0][0] == 0, fallbacks
+    assert abs(value[0] - (0.3 + 0.35 - 0.022)) < TOL, value
+
+
+def test_fallback_is_recorded(_):
+    """compare() records every fallback point in the JSON record, warns, and the heading says so."""
+    y = np.linspace(0, 1, 41)
+    cols = np.concatenate([np.column_stack([0.48 + 0 * y, y]), np.column_stack([0.52 + 0 * y, y]),
+                           np.column_stack([y, 0.48 + 0 * y]), np.column_stack([y, 0.52 + 0 * y])])
+    pos = np.column_stack([cols, np.zeros(len(cols))])
+    kind = np.zeros(len(pos), dtype=np.int32)
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        record = cc.compare(snapshot_of(pos, kind, linear_velocity(pos, kind, FIELDS[LAST])), 100, h=0.05)
+    warnings = stderr.getvalue().splitlines()
+    assert len(warnings) == 4 and all(w.startswith("warning: ") for w in warnings), warnings
+    assert "ghia1982 u-line" in stderr.getvalue() and "linear fit used there" in stderr.getvalue()
+    fallbacks = record["linear_fallbacks"]
+    assert fallbacks and {f["set"] for f in fallbacks} >= {"dense u-line", "ghia1982 u-line"}, fallbacks
+    n = sum(e["linear_fallbacks"] for e in record["references"]["ghia1982"]["lines"].values())
+    assert n == sum(f["set"].startswith("ghia1982") for f in fallbacks) > 0
+    assert f"linear at {len(fallbacks)} singular points" in cc.heading(record), cc.heading(record)
+    a, b, c, d = FIELDS[LAST]
+    for line, e in record["references"]["ghia1982"]["lines"].items():
+        s = np.array(e["coordinate"])
+        exact = a + b * s if line == "u" else c + d * s
+        assert np.abs(np.array(e["sampled"]) - exact).max() < TOL, line
+
+
+def test_interpolation_floor_setup(_):
+    """tools/interpolation_floor.py: its spline fallback and its particle layout."""
+    x = np.array([0.0, 0.1, 0.25, 0.5, 0.6, 0.9, 1.0])
+    y = np.sin(3 * x) + x ** 2
+    spline = interpolation_floor._numpy_natural_spline(x, y)
+    assert np.abs(spline(x) - y).max() < 1e-14
+    t = np.linspace(0, 1, 501)
+    eps = 1e-5                                            # natural ends: zero second derivative
+    for end in (0.0, 1.0):
+        s = end + (eps if end == 0 else -eps) * np.array([0, 1, 2])
+        assert abs((spline(s[0]) - 2 * spline(s[1]) + spline(s[2])) / eps ** 2) < 1e-3, end
+    try:
+        from scipy.interpolate import CubicSpline
+    except ImportError:
+        pass
+    else:
+        assert np.abs(spline(t) - CubicSpline(x, y, bc_type="natural")(t)).max() < 1e-12
+    pos, kind, wall_velocity = interpolation_floor.cavity_layout(DX)
+    n = round(1 / DX)
+    assert np.count_nonzero(kind == 0) == n * n and np.count_nonzero(kind == 1) == 4 * n
+    assert abs(cc.mean_spacing(kind) - DX) < 1e-12
+    wall = pos[kind == 1, :2]
+    assert np.all((np.abs(wall - 0.5).max(axis=1) - 0.5) == 0)    # every wall particle on the boundary
+    moving = wall_velocity[:, 0] == 1
+    assert np.all(wall[moving, 1] == 1) and np.count_nonzero(moving) == n - 1   # lid corners at rest
+    assert np.all(wall_velocity[:, 1] == 0)
+
+
 def test_cli_reports_hand_errors(folder):
     out = folder / "report"
     out.mkdir(exist_ok=True)
-    for time, args in ((LAST, []), (1.0, ["--time", "1.1"])):
+    for time, args, fit in ((LAST, [], "quadratic"), (1.0, ["--time", "1.1"], "quadratic"),
+                            (LAST, ["--fit", "linear"], "linear")):
         cmd = [sys.executable, str(ROOT / "tools" / "cavity_centerlines.py"), str(folder), "--re", "1000",
                "--png", str(out / "c.png"), "--table", str(out / "c.md"), "--json", str(out / "c.json"),
                "--label", "synthetic"] + args
@@ -160,6 +308,9 @@ def test_cli_reports_hand_errors(folder):
         assert run.returncode == 0, run.stderr
         record = json.loads((out / "c.json").read_text())
         assert record["time"] == time and record["label"] == "synthetic"
+        assert record["fit"] == fit and record["linear_fallbacks"] == [], (record["fit"], fit)
+        assert f"{fit} MLS fit" in run.stdout.splitlines()[0], run.stdout.splitlines()[0]
+        assert f"{fit} MLS fit" in (out / "c.md").read_text()
         assert set(record["references"]) == {"ghia1982", "botella1998"}
         for name, ref in record["references"].items():
             for line, e in ref["lines"].items():

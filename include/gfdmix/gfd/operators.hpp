@@ -16,7 +16,8 @@ public:
   // Velocity-gradient tensor (grad u)_ab = d u_b / d x_a of a Dim-component field: Dim*Dim entries.
   void gradientTensor(const double *u, double *out) const;
   // div u: the trace of eq. 9 applied to u; with u = alpha u0 this is eq. 19.
-  void divergence(const double *u, double *out) const;
+  // With fluidOnly, only fluid neighbours enter the sum (used on wall rows: see docs/walls.md).
+  void divergence(const double *u, double *out, bool fluidOnly = false) const;
   // Laplacian (eqs. 11-13) of an ncomp-component field, component-wise.
   void laplacian(const double *f, int ncomp, double *out) const;
   // gamma-weighted gradient with harmonic-mean density smoothing (eq. 14).

@@ -1,0 +1,90 @@
+// Simulation: sets a case up from the options database and runs its time loop. One step reads
+// like the algorithm: neighbours -> stencils -> time step -> predictor -> PPE -> correction ->
+// advection -> shifting -> checks -> output.
+#pragma once
+#include <gfdmix/io/xdmf_series.hpp>
+#include <gfdmix/parallel/halo.hpp>
+#include <gfdmix/scenes/scene.hpp>
+#include <gfdmix/solver/projection.hpp>
+#include <gfdmix/solver/shifting.hpp>
+#include <gfdmix/solver/time_step.hpp>
+#include <deque>
+
+namespace gfdmix {
+
+struct RunOptions {
+  char      scene[64]     = "cavity";
+  char      outputDir[PETSC_MAX_PATH_LEN] = "output";
+  PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
+  PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100;
+};
+
+// Diagnostics of one step, for the progress line and the tests.
+struct StepReport {
+  PetscInt    step = 0;
+  PetscReal   t = 0, dt = 0, divMax = 0, divRms = 0, kinetic = 0, keRate = 0, umax = 0;
+  const char *limiter = "";
+  PetscInt    wallLimited = 0; // advection steps shortened by the wall condition
+  SolveStats  ppe;
+};
+
+template <int Dim>
+class Simulation {
+public:
+  PetscErrorCode setUp(MPI_Comm comm);
+  PetscErrorCode run();
+  // One time step (public for tests).
+  PetscErrorCode step();
+  PetscErrorCode destroy();
+
+  const StepReport       &lastReport() const { return report_; }
+  const ParticleSet<Dim> &particles() const { return ps_; }
+  PetscReal               time() const { return t_; }
+  // The linear map of one frozen-particle step on fluid velocities, with all wall velocities set to
+  // zero: the projection alone (P = I - G A^-1 D) or with the predictor terms (S = P (I + dt T)).
+  // Dense, column-major, on every rank; ndof = Dim * (number of fluid particles), in gid order.
+  PetscErrorCode frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof);
+  // Gathers (gid -> velocity, pressure, position) of fluid particles onto every rank, sorted by gid.
+  PetscErrorCode gatherState(std::vector<double> *state) const;
+
+private:
+  PetscErrorCode updateNeighbours();
+  PetscErrorCode predict(PetscReal dt);
+  PetscErrorCode project(PetscReal dt);
+  PetscErrorCode advectAndShift(PetscReal dt);
+  PetscErrorCode diagnose(PetscReal dt);
+  PetscErrorCode checkHealth(PetscReal dt);
+  PetscErrorCode writeOutput();
+  PetscErrorCode monitor(bool force);
+  PetscErrorCode fail(PetscInt gid, const char *what);
+  PetscErrorCode countParticles(PetscInt counts[3]) const;
+
+  MPI_Comm                              comm_ = MPI_COMM_NULL;
+  PetscMPIInt                           rank_ = 0, size_ = 1;
+  RunOptions                            opt_;
+  std::unique_ptr<Scene<Dim>>           scene_;
+  std::vector<std::unique_ptr<Term<Dim>>> terms_;
+  ParticleSet<Dim>                      ps_;
+  Decomposition<Dim>                    decomp_;
+  Halo<Dim>                             halo_;
+  NeighborList                          nl_;
+  Stencils<Dim>                         st_;
+  Projection<Dim>                       ppe_;
+  Shifting<Dim>                         shifting_;
+  TimeStep                              timeStep_;
+  XdmfSeries                            xdmf_;
+  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1;
+  PetscReal                             h_ = 0, support_ = 0, t_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
+  PetscInt                              stepCount_ = 0, rebuilds_ = 0;
+  bool                                  rebuilt_ = true;
+  std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
+  std::vector<PetscInt>                 rowIndex_;
+  std::vector<double>                   ustar_, rhs_, work_;
+  ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
+  PetscReal                             goodT_ = 0;
+  PetscInt                              goodStep_ = 0;
+  std::deque<std::pair<PetscReal, PetscReal>> keHistory_;
+  StepReport                            report_;
+};
+
+} // namespace gfdmix

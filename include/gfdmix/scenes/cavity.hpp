@@ -1,0 +1,32 @@
+// Lid-driven cavity: unit square, lid y = 1 moving in +x at speed 1, no-slip walls elsewhere.
+// Fluid particles on the lattice (i + 1/2) dx; wall particles on the boundary lines at spacing dx
+// and dummy layers behind them, so every fluid and wall stencil has a full kernel support.
+#pragma once
+#include <gfdmix/scenes/scene.hpp>
+
+namespace gfdmix {
+
+class CavityScene : public Scene<2> {
+public:
+  const char    *name() const override { return "cavity"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override;
+  Box<2>         domain() const override;
+  Box<2>         fluidRegion() const override { return Box<2>(); }
+  PetscReal      spacing() const override { return dx_; }
+  PetscReal      smoothingLength() const override { return hFactor_ * dx_; }
+  PetscReal      referenceSpeed() const override { return 1.0; }
+  std::vector<std::string> termNames() const override { return {"viscosity"}; }
+  TermParameters<2>        termParameters() const override;
+  PetscErrorCode registerFields(ParticleSet<2> &ps) override;
+  PetscErrorCode createParticles(ParticleSet<2> &ps, int rank, int size) override;
+  PetscInt       pinnedParticle() const override { return pinned_; }
+  PetscErrorCode view(MPI_Comm comm) const override;
+  PetscInt       wallLayers() const override { return layers_; }
+
+private:
+  PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;
+  PetscInt  n_ = 20, layers_ = 2, pinned_ = -1;
+  int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1;
+};
+
+} // namespace gfdmix

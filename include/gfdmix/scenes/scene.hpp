@@ -1,0 +1,40 @@
+// A scene: the geometry, initial particles, boundary data and the physics terms a case needs.
+#pragma once
+#include <gfdmix/physics/term.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gfdmix {
+
+template <int Dim>
+class Scene {
+public:
+  virtual ~Scene() = default;
+  virtual const char    *name() const = 0;
+  virtual PetscErrorCode setFromOptions(MPI_Comm comm) = 0;
+  // Box holding every particle (walls and dummies too) for the whole run.
+  virtual Box<Dim> domain() const = 0;
+  // Region fluid particles must stay in; leaving it stops the run.
+  virtual Box<Dim>  fluidRegion() const = 0;
+  virtual PetscReal spacing() const = 0;          // initial particle spacing dx
+  virtual PetscReal smoothingLength() const = 0;  // h
+  virtual PetscReal referenceSpeed() const = 0;   // for the CFL limit (e.g. the lid speed)
+  virtual std::vector<std::string> termNames() const = 0;
+  virtual TermParameters<Dim>      termParameters() const = 0;
+  // Registers the scene's own fields (velocity, pressure, normal...).
+  virtual PetscErrorCode registerFields(ParticleSet<Dim> &ps) = 0;
+  // Creates this rank's share of the initial particles (by global id; migration sorts them out).
+  virtual PetscErrorCode createParticles(ParticleSet<Dim> &ps, int rank, int size) = 0;
+  // Global id of the particle whose pressure is pinned to 0, or -1 for none.
+  virtual PetscInt pinnedParticle() const = 0;
+  // Number of dummy layers behind the walls (0 without walls).
+  virtual PetscInt wallLayers() const { return 0; }
+  virtual PetscErrorCode view(MPI_Comm comm) const = 0;
+};
+
+template <int Dim>
+PetscErrorCode CreateScene(const std::string &name, std::unique_ptr<Scene<Dim>> *scene);
+const char *KnownSceneNames();
+
+} // namespace gfdmix

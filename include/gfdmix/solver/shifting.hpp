@@ -1,0 +1,26 @@
+// Particle shifting of Xu, Stansby & Laurence (2009), the paper's ref. [18]:
+// dr_i = C U_max dt sum_j (rbar_i / r_ij)^2 n_ij, capped, with a first-order Taylor correction
+// of the shifted particles' fields. Only fluid particles move; walls and dummies repel.
+#pragma once
+#include <gfdmix/gfd/operators.hpp>
+
+namespace gfdmix {
+
+template <int Dim>
+class Shifting {
+public:
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+  bool           enabled() const { return coeff_ > 0; }
+  // dr (Dim per owned particle) for the current positions; fluid particles are kept at least
+  // `margin` inside `fluid` (no shift through a wall).
+  void compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
+               std::vector<double> &dr) const;
+  // Moves the fluid particles by dr and corrects the listed fields by grad(phi) . dr. Ghost values
+  // of the fields must be current.
+  PetscErrorCode apply(ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, const std::vector<int> &fields, const std::vector<double> &dr) const;
+
+private:
+  PetscReal coeff_ = 0.04, cap_ = 0.2;
+};
+
+} // namespace gfdmix

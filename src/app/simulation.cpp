@@ -1,0 +1,457 @@
+// The time loop of the incompressible GFD projection scheme (paper eqs. 20-22).
+#include <gfdmix/app/simulation.hpp>
+#include <gfdmix/core/log_events.hpp>
+#include <gfdmix/core/options.hpp>
+#include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/parallel/migrate.hpp>
+#include <gfdmix/io/snapshot_writer.hpp>
+#include <cmath>
+
+namespace gfdmix {
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogStagePush(ev->setup));
+  comm_ = comm;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank_));
+  PetscCallMPI(MPI_Comm_size(comm, &size_));
+  PetscOptionsBegin(comm, nullptr, "gfdmix run control", "gfdmix");
+  PetscCall(PetscOptionsString("-scene", "Scene to run", "gfdmix", opt_.scene, opt_.scene, sizeof(opt_.scene), nullptr));
+  PetscCall(PetscOptionsString("-output_dir", "Folder for snapshots and the XDMF series", "gfdmix", opt_.outputDir, opt_.outputDir, sizeof(opt_.outputDir), nullptr));
+  PetscCall(GfdOptionsRangeReal("-t_end", "Simulated end time [s]", &opt_.tEnd, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-output_interval", "Simulated time between snapshots [s]", &opt_.outputInterval, 0, Bound::Open, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeInt("-max_steps", "Stop after this many steps (-1: no limit)", &opt_.maxSteps, -1, PETSC_MAX_INT, nullptr));
+  PetscCall(GfdOptionsRangeInt("-monitor_interval", "Steps between progress lines", &opt_.monitorInterval, 1, PETSC_MAX_INT, nullptr));
+  PetscCall(GfdOptionsRangeInt("-rebalance_interval", "Neighbour rebuilds between METIS repartitions", &opt_.rebalanceInterval, 1, PETSC_MAX_INT, nullptr));
+  PetscCall(GfdOptionsRangeReal("-skin", "Neighbour-list skin in units of h (lists are rebuilt after a move of skin/2)", &opt_.skin, 0, Bound::Closed, 3, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-wall_gap", "Closest approach of a fluid particle to a wall, in units of dx", &opt_.wallGap, 0, Bound::Closed, 0.5, Bound::Open, nullptr));
+  PetscCall(GfdOptionsRangeReal("-speed_limit", "Stop when a particle is faster than this many reference speeds", &opt_.speedLimit, 1, Bound::Open, 1e6, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-steady_tol", "Stop when |dKE/dt|/KE over the last second falls below this (0: never)", &opt_.steadyTol, 0, Bound::Closed, 1, Bound::Closed, nullptr));
+  PetscOptionsEnd();
+
+  PetscCall(CreateScene<Dim>(opt_.scene, &scene_));
+  PetscCall(scene_->setFromOptions(comm));
+  h_       = scene_->smoothingLength();
+  support_ = kKernelSupport * h_;
+  PetscCall(scene_->registerFields(ps_));
+  vel_    = ps_.fieldIndex("velocity");
+  p_      = ps_.fieldIndex("pressure");
+  normal_ = ps_.fieldIndex("normal");
+  PetscCall(ps_.registerField("divergence", 1, true, &div_)); // after projection: a user's first check
+  PetscCheck(vel_ >= 0 && p_ >= 0, comm, PETSC_ERR_PLIB, "Scene %s must register 'velocity' and 'pressure'", scene_->name());
+  for (const auto &name : scene_->termNames()) {
+    std::unique_ptr<Term<Dim>> term;
+    PetscCall(CreateTerm<Dim>(name, scene_->termParameters(), &term));
+    PetscCall(term->registerFields(ps_));
+    terms_.push_back(std::move(term));
+  }
+  PetscCall(timeStep_.setFromOptions(comm));
+  PetscCall(shifting_.setFromOptions(comm));
+  PetscCall(ppe_.setUp(comm));
+  if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
+  PetscCall(EnsureOutputDir(comm, opt_.outputDir));
+
+  PetscCall(scene_->createParticles(ps_, rank_, size_));
+  PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));
+  PetscCall(decomp_.balance(ps_));
+  PetscCall(Migrate(decomp_, ps_));
+
+  PetscCall(scene_->view(comm));
+  PetscInt counts[3];
+  PetscCall(countParticles(counts));
+  PetscCall(PetscPrintf(comm, "Particles: %" PetscInt_FMT " fluid, %" PetscInt_FMT " wall, %" PetscInt_FMT " dummy on %d rank(s)\n", counts[0], counts[1], counts[2], size_));
+  PetscCall(PetscPrintf(comm, "Physics terms built:"));
+  for (const auto &t : terms_) PetscCall(PetscPrintf(comm, " %s", t->name()));
+  PetscCall(PetscPrintf(comm, "\nFields allocated:"));
+  for (int f = 0; f < ps_.numFields(); ++f) PetscCall(PetscPrintf(comm, " %s(%d)", ps_.field(f).name.c_str(), ps_.field(f).ncomp));
+  KSPType kt;
+  PC      pc;
+  PCType  pt;
+  PetscCall(KSPGetType(ppe_.ksp(), &kt));
+  PetscCall(KSPGetPC(ppe_.ksp(), &pc));
+  PetscCall(PCGetType(pc, &pt));
+  PetscCall(PetscPrintf(comm, "\nPPE solver: KSP %s, PC %s, warm start %s; output to %s\n", kt, pt, ppe_.warmStart() ? "on" : "off", opt_.outputDir));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::countParticles(PetscInt counts[3]) const
+{
+  PetscFunctionBeginUser;
+  PetscInt local[3] = {0, 0, 0};
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) local[ps_.kind[i]]++;
+  PetscCallMPI(MPI_Allreduce(local, counts, 3, MPIU_INT, MPI_SUM, comm_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Verlet-style lists: migrate, rebuild the halo and the lists only after some particle moved more
+// than half the skin; otherwise refresh ghost positions and fields through the existing plan.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::updateNeighbours()
+{
+  PetscFunctionBeginUser;
+  PetscReal moved = 0, movedAll = 0;
+  if (xBuilt_.size() == static_cast<size_t>(ps_.numOwned()))
+    for (PetscInt i = 0; i < ps_.numOwned(); ++i) moved = std::max(moved, (ps_.x[i] - xBuilt_[i]).norm());
+  else moved = PETSC_MAX_REAL;
+  PetscCallMPI(MPI_Allreduce(&moved, &movedAll, 1, MPIU_REAL, MPI_MAX, comm_));
+  rebuilt_ = movedAll > 0.5 * opt_.skin * h_;
+  const PetscReal radius = support_ + opt_.skin * h_;
+  if (rebuilt_) {
+    if (rebuilds_ > 0 && rebuilds_ % opt_.rebalanceInterval == 0) PetscCall(decomp_.balance(ps_));
+    PetscCall(Migrate(decomp_, ps_));
+    PetscCall(halo_.build(decomp_, ps_, radius));
+    PetscCall(BuildNeighborList(ps_, radius, &nl_));
+    xBuilt_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
+    PetscInt rstart = 0, n = ps_.numOwned();
+    PetscCallMPI(MPI_Exscan(&n, &rstart, 1, MPIU_INT, MPI_SUM, comm_));
+    if (rank_ == 0) rstart = 0;
+    rowIndex_.resize(ps_.numTotal());
+    for (PetscInt i = 0; i < n; ++i) rowIndex_[i] = rstart + i;
+    PetscCall(halo_.refreshInts(rowIndex_.data()));
+    ++rebuilds_;
+  } else {
+    PetscCall(halo_.refreshPositions(ps_));
+    std::vector<int> all(ps_.numFields());
+    for (int f = 0; f < ps_.numFields(); ++f) all[f] = f;
+    PetscCall(halo_.refresh(ps_, all));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// u* = u + dt * (sum of the terms' accelerations), eq. 20; wall and dummy particles keep their
+// prescribed velocity.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::predict(PetscReal dt)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogEventBegin(ev->predictor, 0, 0, 0, 0));
+  const PetscInt    n = ps_.numOwned();
+  GfdOperators<Dim> op(ps_, st_);
+  TermContext<Dim>  ctx{ps_, op, t_, dt};
+  std::vector<double> acc(static_cast<size_t>(n) * Dim, 0.0);
+  for (auto &term : terms_) PetscCall(term->addAcceleration(ctx, ps_.data(vel_), acc.data()));
+  ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
+  for (PetscInt i = 0; i < n; ++i)
+    if (isFluid(ps_.kind[i]))
+      for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] += dt * acc[i * Dim + d];
+  PetscCall(halo_.refreshReals(ustar_.data(), Dim));
+  PetscCall(PetscLogEventEnd(ev->predictor, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::project(PetscReal dt)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  const PetscInt    n = ps_.numOwned();
+  GfdOperators<Dim> op(ps_, st_);
+  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_));
+  // Right-hand side div(u*)/dt on Laplacian rows. Wall rows see only their fluid neighbours: the
+  // velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source.
+  rhs_.resize(n);
+  work_.resize(n);
+  op.divergence(ustar_.data(), rhs_.data());
+  op.divergence(ustar_.data(), work_.data(), true);
+  for (PetscInt i = 0; i < n; ++i) {
+    const bool lap = ppe_.laplacianRow(ps_, i);
+    rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
+  }
+  PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
+  if (report_.ppe.reason < 0) {
+    PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
+                          KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
+    PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
+  }
+  PetscCall(halo_.refreshReals(ps_.data(p_), 1));
+  PetscCall(PetscLogEventBegin(ev->correction, 0, 0, 0, 0));
+  work_.resize(static_cast<size_t>(n) * Dim);
+  op.gradient(ps_.data(p_), work_.data());
+  double *u = ps_.data(vel_);
+  PetscReal amax = 0;
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    Point<Dim> du;
+    for (int d = 0; d < Dim; ++d) {
+      const double unew = ustar_[i * Dim + d] - dt * work_[i * Dim + d];
+      du[d]             = unew - u[i * Dim + d];
+      u[i * Dim + d]    = unew;
+    }
+    amax = std::max(amax, du.norm() / dt);
+  }
+  PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
+  PetscCall(halo_.refreshReals(u, Dim));
+  PetscCall(PetscLogEventEnd(ev->correction, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Divergence after projection and kinetic energy, over fluid particles.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
+{
+  PetscFunctionBeginUser;
+  const PetscInt    n = ps_.numOwned();
+  GfdOperators<Dim> op(ps_, st_);
+  work_.resize(n);
+  op.divergence(ps_.data(vel_), work_.data());
+  std::copy(work_.begin(), work_.end(), ps_.data(div_));
+  const double vol = std::pow(scene_->spacing(), Dim);
+  double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
+  double       dmax = 0, gmax[2];
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    dmax = std::max(dmax, std::abs(work_[i]));
+    loc[0] += work_[i] * work_[i];
+    loc[1] += 1;
+    double u2 = 0;
+    for (int d = 0; d < Dim; ++d) u2 += ps_.data(vel_)[i * Dim + d] * ps_.data(vel_)[i * Dim + d];
+    loc[2] += 0.5 * u2 * vol;
+    loc[3] = std::max(loc[3], std::sqrt(u2));
+  }
+  double lmax[2] = {dmax, loc[3]};
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscCallMPI(MPI_Allreduce(lmax, gmax, 2, MPI_DOUBLE, MPI_MAX, comm_));
+  report_.divMax  = gmax[0];
+  report_.divRms  = glob[1] > 0 ? std::sqrt(glob[0] / glob[1]) : 0;
+  report_.kinetic = glob[2];
+  report_.umax    = gmax[1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// x += dt u for fluid particles, then shifting with the Taylor correction of the velocity.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
+{
+  PetscFunctionBeginUser;
+  const double  *u = ps_.data(vel_);
+  const Box<Dim> fluid = scene_->fluidRegion();
+  const double   gap   = opt_.wallGap * scene_->spacing();
+  PetscInt       limited = 0;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    for (int d = 0; d < Dim; ++d) {
+      // Kinematic non-penetration: a particle approaching a wall covers at most half of its
+      // remaining distance to the gap per step, so it slows down to the wall instead of crossing.
+      double       step = dt * u[i * Dim + d];
+      const double x = ps_.x[i][d], lo = fluid.lo[d] + gap, hi = fluid.hi[d] - gap;
+      if (step < 0 && x + step < lo + 0.5 * (x - lo)) {
+        step = std::min(0.0, -0.5 * (x - lo));
+        ++limited;
+      } else if (step > 0 && x + step > hi - 0.5 * (hi - x)) {
+        step = std::max(0.0, 0.5 * (hi - x));
+        ++limited;
+      }
+      ps_.x[i][d] += step;
+    }
+  }
+  PetscCallMPI(MPI_Allreduce(&limited, &report_.wallLimited, 1, MPIU_INT, MPI_SUM, comm_));
+  if (shifting_.enabled()) {
+    GfdOperators<Dim>   op(ps_, st_);
+    std::vector<double> dr;
+    const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());
+    shifting_.compute(ps_, st_, umax, dt, fluid, gap, dr);
+    PetscCall(shifting_.apply(ps_, op, {vel_}, dr));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Stops on a non-finite value or a fluid particle outside the fluid region.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::checkHealth(PetscReal)
+{
+  PetscFunctionBeginUser;
+  PetscInt     badNaN = PETSC_MAX_INT, badOut = PETSC_MAX_INT;
+  const Box<Dim> fluid = scene_->fluidRegion();
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    bool finite = ps_.x[i].allFinite() && std::isfinite(ps_.data(p_)[i]);
+    for (int d = 0; d < Dim; ++d) finite = finite && std::isfinite(ps_.data(vel_)[i * Dim + d]);
+    if (!finite) badNaN = std::min(badNaN, ps_.gid[i]);
+    else if (isFluid(ps_.kind[i]) && !fluid.contains(ps_.x[i])) badOut = std::min(badOut, ps_.gid[i]);
+  }
+  PetscInt badFast = PETSC_MAX_INT;
+  const double limit = opt_.speedLimit * scene_->referenceSpeed();
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    double u2 = 0;
+    for (int d = 0; d < Dim; ++d) u2 += ps_.data(vel_)[i * Dim + d] * ps_.data(vel_)[i * Dim + d];
+    if (u2 > limit * limit) badFast = std::min(badFast, ps_.gid[i]);
+  }
+  PetscInt bad[3] = {badNaN, badOut, badFast}, all[3];
+  PetscCallMPI(MPI_Allreduce(bad, all, 3, MPIU_INT, MPI_MIN, comm_));
+  if (all[2] != PETSC_MAX_INT) PetscCall(fail(all[2], "a speed above -speed_limit times the reference speed (the scheme is blowing up)"));
+  if (all[0] != PETSC_MAX_INT) PetscCall(fail(all[0], "a non-finite velocity, pressure or position"));
+  if (all[1] != PETSC_MAX_INT) PetscCall(fail(all[1], "a fluid particle leaving the fluid region (through a wall)"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Writes the last good state, names the cause, the step and the particle, and returns an error.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::fail(PetscInt gid, const char *what)
+{
+  PetscFunctionBeginUser;
+  double where[Dim + 1] = {0}, all[Dim + 1];
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (ps_.gid[i] == gid) {
+      for (int d = 0; d < Dim; ++d) where[d] = ps_.x[i][d];
+      where[Dim] = rank_;
+    }
+  PetscCallMPI(MPI_Allreduce(where, all, Dim + 1, MPI_DOUBLE, MPI_SUM, comm_));
+  ps_ = good_;
+  t_  = goodT_;
+  PetscCall(writeOutput());
+  if (gid >= 0)
+    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
+            "Run stopped at step %" PetscInt_FMT " (t = %g): %s at particle gid %" PetscInt_FMT " on rank %d near (%g, %g); the last good state (t = %g) was written to %s",
+            stepCount_, (double)report_.t, what, gid, (int)all[Dim], all[0], all[1], (double)goodT_, opt_.outputDir);
+  SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "Run stopped at step %" PetscInt_FMT " (t = %g): %s; the last good state (t = %g) was written to %s", stepCount_,
+          (double)report_.t, what, (double)goodT_, opt_.outputDir);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::step()
+{
+  const char *limiter;
+  PetscReal   dt, numax = 0;
+  PetscFunctionBeginUser;
+  PetscCall(updateNeighbours());
+  good_     = ps_;
+  goodT_    = t_;
+  goodStep_ = stepCount_;
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_));
+  for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
+  PetscCall(diagnose(0));
+  PetscCall(timeStep_.compute(h_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));
+  dt = std::min(dt, std::max(opt_.tEnd - t_, 1e-12 * dt)); // land on t_end
+  PetscCall(predict(dt));
+  PetscCall(project(dt));
+  PetscCall(diagnose(dt));
+  PetscCall(advectAndShift(dt));
+  t_ += dt;
+  ++stepCount_;
+  report_.step    = stepCount_;
+  report_.t       = t_;
+  report_.dt      = dt;
+  report_.limiter = limiter;
+  PetscCall(checkHealth(dt));
+  keHistory_.emplace_back(t_, report_.kinetic);
+  while (keHistory_.size() > 2 && keHistory_.front().first < t_ - 1.0) keHistory_.pop_front();
+  const auto &old = keHistory_.front();
+  report_.keRate  = (t_ - old.first) > 0.5 && report_.kinetic > 0 ? std::abs(report_.kinetic - old.second) / report_.kinetic / (t_ - old.first) : -1;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::writeOutput()
+{
+  const LogEvents *ev;
+  SnapshotInfo     info;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogStagePush(ev->output));
+  PetscCall(WriteSnapshot(comm_, opt_.outputDir, stepCount_, t_, ps_, &info));
+  PetscCall(xdmf_.append(comm_, opt_.outputDir, t_, info));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::monitor(bool force)
+{
+  PetscFunctionBeginUser;
+  if (!force && stepCount_ % opt_.monitorInterval) PetscFunctionReturn(PETSC_SUCCESS);
+  const PetscReal elapsed = MPI_Wtime() - wallStart_;
+  const PetscReal eta     = t_ > 0 ? elapsed * (opt_.tEnd - t_) / t_ : 0;
+  char            rate[32] = "-";
+  if (report_.keRate >= 0) PetscCall(PetscSNPrintf(rate, sizeof(rate), "%.2e", (double)report_.keRate));
+  PetscCall(PetscPrintf(comm_,
+                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
+                        stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, (double)report_.divMax,
+                        (double)report_.divRms, (double)report_.kinetic, rate, report_.wallLimited, (double)elapsed, (double)eta));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::run()
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  wallStart_  = MPI_Wtime();
+  nextOutput_ = t_ + opt_.outputInterval;
+  PetscCall(writeOutput());
+  PetscCall(PetscLogStagePush(ev->timeLoop));
+  const char *why = "t_end reached";
+  while (t_ < opt_.tEnd * (1 - 1e-12)) {
+    if (opt_.maxSteps >= 0 && stepCount_ >= opt_.maxSteps) {
+      why = "max_steps reached";
+      break;
+    }
+    PetscCall(step());
+    PetscCall(monitor(false));
+    if (t_ >= nextOutput_ * (1 - 1e-12)) {
+      PetscCall(writeOutput());
+      nextOutput_ += opt_.outputInterval;
+    }
+    if (opt_.steadyTol > 0 && report_.keRate >= 0 && report_.keRate < opt_.steadyTol) {
+      why = "steady state reached (-steady_tol)";
+      break;
+    }
+  }
+  PetscCall(PetscLogStagePop());
+  PetscCall(monitor(true));
+  if (xdmf_.entries().empty() || xdmf_.entries().back().step != stepCount_) PetscCall(writeOutput());
+  PetscCall(PetscPrintf(comm_, "Run finished: %s at step %" PetscInt_FMT ", t = %g, wall time %.1f s, %" PetscInt_FMT " neighbour rebuilds\n", why, stepCount_, (double)t_,
+                        MPI_Wtime() - wallStart_, rebuilds_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::gatherState(std::vector<double> *state) const
+{
+  PetscFunctionBeginUser;
+  const int           rec = 2 + 2 * Dim; // gid, position, velocity, pressure
+  std::vector<double> mine;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    mine.push_back(static_cast<double>(ps_.gid[i]));
+    for (int d = 0; d < Dim; ++d) mine.push_back(ps_.x[i][d]);
+    for (int d = 0; d < Dim; ++d) mine.push_back(ps_.data(vel_)[i * Dim + d]);
+    mine.push_back(ps_.data(p_)[i]);
+  }
+  int              count = static_cast<int>(mine.size());
+  std::vector<int> counts(size_), displ(size_ + 1, 0);
+  PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_));
+  for (int r = 0; r < size_; ++r) displ[r + 1] = displ[r] + counts[r];
+  std::vector<double> all(displ[size_]);
+  PetscCallMPI(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm_));
+  // Sort records by gid.
+  const size_t             nrec = all.size() / rec;
+  std::vector<size_t>      order(nrec);
+  for (size_t k = 0; k < nrec; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return all[a * rec] < all[b * rec]; });
+  state->resize(all.size());
+  for (size_t k = 0; k < nrec; ++k) std::copy(&all[order[k] * rec], &all[order[k] * rec] + rec, &(*state)[k * rec]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::destroy()
+{
+  PetscFunctionBeginUser;
+  PetscCall(ppe_.destroy());
+  PetscCall(halo_.destroy());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template class Simulation<2>;
+
+} // namespace gfdmix

@@ -1,0 +1,122 @@
+// Lid-driven cavity scene: particles, wall velocities and normals.
+#include <gfdmix/core/options.hpp>
+#include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/scenes/cavity.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace gfdmix {
+
+// Uniform number in [0, 1) from (id, salt): splitmix64.
+static double Hash01(std::uint64_t id, std::uint64_t salt)
+{
+  std::uint64_t z = id * 0x9E3779B97F4A7C15ULL + salt * 0xBF58476D1CE4E5B9ULL + 0x94D049BB133111EBULL;
+  z               = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z               = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return static_cast<double>((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, nullptr, "Lid-driven cavity (unit square, lid speed 1)", "gfdmix");
+  PetscCall(GfdOptionsRangeReal("-re", "Reynolds number U L / nu", &re_, 0, Bound::Open, 1e6, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-dx", "Initial particle spacing [m] (1/dx must be an integer)", &dx_, 1e-4, Bound::Closed, 0.25, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
+  PetscOptionsEnd();
+  n_ = static_cast<PetscInt>(std::lround(1.0 / dx_));
+  PetscCheck(std::abs(n_ * dx_ - 1.0) < 1e-9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Option -dx = %g: the cavity needs 1/dx to be an integer (e.g. 0.05, 0.025)", (double)dx_);
+  // Enough layers that a fluid particle dx/2 from the wall sees a full support radius 3h.
+  layers_ = static_cast<PetscInt>(std::ceil(kKernelSupport * hFactor_ - 0.5)) - 1;
+  layers_ = std::max<PetscInt>(layers_, 1);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+Box<2> CavityScene::domain() const
+{
+  Box<2> b;
+  const double pad = (layers_ + 0.5) * dx_;
+  b.lo             = Point<2>::Constant(-pad);
+  b.hi             = Point<2>::Constant(1 + pad);
+  return b;
+}
+
+TermParameters<2> CavityScene::termParameters() const
+{
+  TermParameters<2> p;
+  p.nu = 1.0 / re_; // U = L = 1
+  return p;
+}
+
+PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ps.registerField("velocity", 2, true, &vel_));
+  PetscCall(ps.registerField("pressure", 1, true, &p_));
+  PetscCall(ps.registerField("normal", 2, false, &normal_));
+  PetscCall(ps.registerField("wall_layer", 1, false, &layer_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Global ids: fluid particles 0 .. n^2-1 row by row; then the boundary lattice k dx,
+// k = -layers .. n + layers, minus its interior, row by row.
+PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int size)
+{
+  PetscFunctionBeginUser;
+  PetscInt gid = 0;
+  auto     mine = [&](PetscInt g) { return g % size == rank; };
+  for (PetscInt j = 0; j < n_; ++j)
+    for (PetscInt i = 0; i < n_; ++i, ++gid)
+      if (mine(gid)) {
+        // Deterministic in gid, so every rank count builds the same cloud.
+        const double jx = jitter_ * (2 * Hash01(gid, 1) - 1), jy = jitter_ * (2 * Hash01(gid, 2) - 1);
+        ps.addOwned(Point<2>((i + 0.5 + jx) * dx_, (j + 0.5 + jy) * dx_), gid, Kind::Fluid);
+      }
+  pinned_ = -1;
+  for (PetscInt j = -layers_; j <= n_ + layers_; ++j)
+    for (PetscInt i = -layers_; i <= n_ + layers_; ++i) {
+      const bool interior = i > 0 && i < n_ && j > 0 && j < n_;
+      if (interior) continue;
+      if (pinned_ < 0) pinned_ = gid; // the bottom-left outer corner dummy
+      const bool     onWall = i >= 0 && i <= n_ && j >= 0 && j <= n_;
+      const Point<2> x(i * dx_, j * dx_);
+      if (mine(gid)) {
+        const PetscInt p = ps.addOwned(x, gid, onWall ? Kind::Wall : Kind::Dummy);
+        // The lid and the dummies above it move; the corners of the lid belong to the side walls.
+        const bool lid               = j >= n_ && i > 0 && i < n_;
+        ps.data(vel_)[2 * p]         = lid ? 1.0 : 0.0;
+        ps.data(vel_)[2 * p + 1]     = 0.0;
+        Point<2> nrm(i < 0 ? -1.0 : (i > n_ ? 1.0 : 0.0), j < 0 ? -1.0 : (j > n_ ? 1.0 : 0.0));
+        if (nrm.norm() > 0) nrm.normalize();
+        ps.data(layer_)[p]          = std::max({-i, -j, i - n_, j - n_, PetscInt(0)});
+        ps.data(normal_)[2 * p]     = nrm[0];
+        ps.data(normal_)[2 * p + 1] = nrm[1];
+      }
+      ++gid;
+    }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CavityScene::view(MPI_Comm comm) const
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscPrintf(comm, "Scene cavity: Re = %g, dx = %g (%" PetscInt_FMT " x %" PetscInt_FMT " fluid particles), h = %g dx, %" PetscInt_FMT
+                              " wall layer + %" PetscInt_FMT " dummy layers, nu = %g\n",
+                        (double)re_, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, (double)(1.0 / re_)));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+const char *KnownSceneNames() { return "cavity"; }
+
+template <>
+PetscErrorCode CreateScene<2>(const std::string &name, std::unique_ptr<Scene<2>> *scene)
+{
+  PetscFunctionBeginUser;
+  if (name == "cavity") *scene = std::make_unique<CavityScene>();
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_UNKNOWN_TYPE, "Option -scene %s is not a known scene; known: %s", name.c_str(), KnownSceneNames());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace gfdmix

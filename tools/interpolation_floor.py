@@ -1,0 +1,222 @@
+#!/usr/bin/python3
+"""The centre-line error that the MLS reconstruction of tools/cavity_centerlines.py makes on its own.
+
+Usage:
+    tools/interpolation_floor.py [--dx 0.05 0.025 0.0125] [--jitter 0] [--markdown FILE | --no-markdown]
+
+For each spacing dx it builds the solver's initial cavity layout: fluid particles at ((i + 1/2) dx,
+(j + 1/2) dx) and wall particles (kind 1) on the four boundary lines at k dx, carrying the wall velocity
+(1, 0) on the lid y = 1 for 0 < x < 1 and 0 elsewhere (the lid corners (0, 1) and (1, 1) are stationary).
+Every fluid particle carries the exact Re = 1000 solution, as far as it is known: the 2-D field off the
+centre lines is not tabulated, so a fluid particle gets u = U(y) and v = V(x), with U and V natural cubic
+splines through Botella & Peyret's u(y) and v(x) centre-line tables (cases/reference/). The u-line is then
+sampled from a field that is constant in x, the v-line from one constant in y; on the walls the lines meet
+(y = 0, 1 for u; x = 0, 1 for v) the splines take the wall values, so the wall particles agree with them.
+The centre lines are then reconstructed exactly as tools/cavity_centerlines.py does it (same kernel,
+support, detected h and error measure), with the linear and the quadratic fit, and scored against
+Botella's table. Since every particle is exact, the error is the reconstruction's alone: the floor below
+which a solver's score at that spacing, by this measure, is not to be expected.
+
+--jitter F moves the fluid particles by up to +-F dx (uniform, fixed seed), as a disordered cloud after
+the particles have moved. The Markdown page (default docs/interpolation_floor.md) is written only for the
+regular layout (--jitter 0) unless --markdown is given explicitly.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.dont_write_bytecode = True                 # leave no __pycache__ in the source tree
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cavity_centerlines as cc  # noqa: E402
+import xdmf_reader  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_DX = (0.05, 0.025, 0.0125)
+DEFAULT_PAGE = ROOT / "docs" / "interpolation_floor.md"
+REFERENCE = "botella1998"
+SEED = 3
+
+
+def natural_cubic_spline(x, y):
+    """Interpolating cubic spline with zero second derivative at both ends; returns a callable."""
+    try:
+        from scipy.interpolate import CubicSpline
+    except ImportError:
+        return _numpy_natural_spline(np.asarray(x, float), np.asarray(y, float))
+    return CubicSpline(x, y, bc_type="natural")
+
+
+def _numpy_natural_spline(x, y):
+    """The same spline without scipy: solve the tridiagonal system for the knot second derivatives."""
+    n, d = len(x), np.diff(x)
+    a = np.zeros((n, n))
+    rhs = np.zeros(n)
+    a[0, 0] = a[-1, -1] = 1.0
+    for i in range(1, n - 1):
+        a[i, i - 1:i + 2] = d[i - 1], 2 * (d[i - 1] + d[i]), d[i]
+        rhs[i] = 6 * ((y[i + 1] - y[i]) / d[i] - (y[i] - y[i - 1]) / d[i - 1])
+    m = np.linalg.solve(a, rhs)
+
+    def spline(t):
+        t = np.asarray(t, float)
+        k = np.clip(np.searchsorted(x, t) - 1, 0, n - 2)
+        h, s = d[k], t - x[k]
+        slope = (y[k + 1] - y[k]) / h - h * (2 * m[k] + m[k + 1]) / 6
+        return y[k] + s * (slope + s * (m[k] / 2 + s * (m[k + 1] - m[k]) / (6 * h)))
+    return spline
+
+
+def cavity_layout(dx, jitter=0.0, seed=SEED):
+    """Positions (N x 3), kinds and wall velocities of the solver's initial layout at spacing dx."""
+    n = round(1 / dx)
+    if abs(n * dx - 1) > 1e-9:
+        raise SystemExit(f"dx = {dx} does not divide the unit cavity")
+    g = (np.arange(n) + 0.5) * dx
+    fluid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    if jitter:
+        fluid += np.random.default_rng(seed).uniform(-jitter * dx, jitter * dx, fluid.shape)
+    s = np.arange(n) * dx
+    wall = np.concatenate([np.column_stack([s, 0 * s]), np.column_stack([1 + 0 * s, s]),
+                           np.column_stack([1 - s, 1 + 0 * s]), np.column_stack([0 * s, 1 - s])])
+    lid = (np.abs(wall[:, 1] - 1) < 1e-12) & (wall[:, 0] > 1e-12) & (wall[:, 0] < 1 - 1e-12)
+    wall_velocity = np.zeros((len(wall), 2))
+    wall_velocity[lid, 0] = 1.0
+    pos = np.concatenate([fluid, wall])
+    kind = np.repeat([0, 1], [len(fluid), len(wall)]).astype(np.int32)
+    return np.column_stack([pos, np.zeros(len(pos))]), kind, wall_velocity
+
+
+def floor_snapshot(dx, jitter=0.0):
+    """A snapshot of the layout with every fluid particle carrying the spline of Botella's lines."""
+    refs = cc.load_references(1000)[REFERENCE]
+    u_of_y, v_of_x = natural_cubic_spline(*refs["u"]), natural_cubic_spline(*refs["v"])
+    pos, kind, wall_velocity = cavity_layout(dx, jitter)
+    velocity = np.zeros((len(pos), 3))
+    fluid = kind == 0
+    velocity[fluid, 0] = u_of_y(pos[fluid, 1])
+    velocity[fluid, 1] = v_of_x(pos[fluid, 0])
+    velocity[~fluid, :2] = wall_velocity
+    return xdmf_reader.Snapshot(0.0, pos, {"velocity": velocity, "kind": kind})
+
+
+def measure(dxs, jitter=0.0):
+    """{dx: {fit: record}} of cavity_centerlines.compare on the exact-valued layouts."""
+    out = {}
+    for dx in dxs:
+        snap = floor_snapshot(dx, jitter)
+        out[dx] = {fit: cc.compare(snap, 1000, fit=fit) for fit in ("linear", "quadratic")}
+    return out
+
+
+def rows(results):
+    table = []
+    for dx, by_fit in results.items():
+        for fit, record in by_fit.items():
+            lines = record["references"][REFERENCE]["lines"]
+            cells = [f"{dx:g}", f"{record['h']:.5f}", fit]
+            for line in ("u", "v"):
+                e = lines[line]
+                cells += [f"{100 * e['max']:.3f} %", f"{e['coordinate_name']} = {e['at']:.4f}",
+                          f"{100 * e['rms']:.3f} %"]
+            cells.append(str(len(record["linear_fallbacks"])))
+            table.append(cells)
+    return table
+
+
+HEADER = ("dx", "h", "fit", "u max/range", "at", "u RMS/range", "v max/range", "at", "v RMS/range",
+          "linear fallbacks")
+
+
+def print_table(results, jitter):
+    print(f"Interpolation floor against {cc.load_references(1000)[REFERENCE]['short']}, Re = 1000, "
+          f"fluid jitter +-{jitter:g} dx")
+    table = [HEADER] + rows(results)
+    widths = [max(len(r[i]) for r in table) for i in range(len(HEADER))]
+    for r in table:
+        print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip())
+
+
+def command_line(argv):
+    return " ".join(["tools/interpolation_floor.py"] + list(argv))
+
+
+def write_markdown(results, jitter, argv, path):
+    n_particles = {dx: by_fit["linear"]["particles_used"] for dx, by_fit in results.items()}
+    worst = {fit: [by_fit[fit]["references"][REFERENCE]["worst_max"] for by_fit in results.values()]
+             for fit in ("linear", "quadratic")}
+    text = [
+        "# Interpolation floor of the cavity centre-line comparison",
+        "",
+        "How large the centre-line error of `tools/cavity_centerlines.py` is when every particle carries the",
+        "exact solution, i.e. the error of the particle-to-line reconstruction alone. Produced by",
+        "",
+        "```",
+        f"/usr/bin/python3 {command_line(argv)}",
+        "```",
+        "",
+        "which rewrites this page. Setup (details in the script's docstring): the solver's initial layout,",
+        "fluid particles at ((i + 1/2) dx, (j + 1/2) dx)"
+        + (f" moved by up to ±{jitter:g} dx" if jitter else "")
+        + " and wall particles on the boundary lines at k dx carrying the",
+        "wall velocity (lid y = 1: (1, 0) for 0 < x < 1; lid corners and other walls: 0); every fluid particle",
+        "carries u = U(y), v = V(x), with U and V natural cubic splines through Botella & Peyret's Re = 1000",
+        "centre-line tables. The lines are then reconstructed and scored exactly as the tool does it (quintic",
+        "kernel, support 3h, h = detected fluid spacing sqrt(1 / N_fluid) = dx, error = difference at",
+        "the 17 points / range of Botella's line).",
+        "",
+        "| " + " | ".join(HEADER) + " |",
+        "|" + "---|" * len(HEADER),
+    ]
+    text += ["| " + " | ".join(r) + " |" for r in rows(results)]
+    text += [
+        "",
+        "Particles used (fluid + wall): " + ", ".join(f"{n} at dx = {dx:g}" for dx, n in n_particles.items())
+        + ".",
+        "",
+        "**This is a lower bound for how well any solver can score at that spacing with this measure.** A",
+        "solver's centre-line error at a given dx, reconstructed with the same fit, should not be expected",
+        "below the floor of that dx and fit; only the part of an error above it says something about the",
+        "solver. Three qualifications: (i) it is a floor for the expected score, not a strict inequality: at a",
+        "single point a solver error of the opposite sign can cancel part of the reconstruction error;",
+        "(ii) the reference field is constant across each line, so the true field's curvature across the line",
+        "(in x for the u-line, in y for the v-line) is not in it and the real floor can be somewhat higher;",
+        "(iii) between Botella's 17 points the spline is only one smooth interpolant of the true profile, which",
+        "may bend more sharply, in particular in the lid shear layer above y = 0.9766.",
+        "",
+        "The linear fit is exact only for linear fields, so it smooths the profile's curvature over the 3h",
+        "support; the quadratic fit is exact for quadratic fields and removes that leading term. Ratios of the",
+        "larger of the two lines' max floors per halving of dx: "
+        + "; ".join(f"{fit} " + ", ".join(f"{a / b:.1f}" for a, b in zip(worst[fit], worst[fit][1:]))
+                    for fit in ("linear", "quadratic")) + ".",
+        "`tools/cavity_centerlines.py` uses the quadratic fit by default (`--fit linear` for the old one);",
+        "quote the floor of the fit and dx used beside every centre-line result (`docs/verification.md`).",
+    ]
+    Path(path).write_text("\n".join(text) + "\n")
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--dx", type=float, nargs="+", default=list(DEFAULT_DX),
+                   help="particle spacings (default 0.05 0.025 0.0125)")
+    p.add_argument("--jitter", type=float, default=0.0,
+                   help="fluid particle jitter as a fraction of dx (default 0: the regular layout)")
+    p.add_argument("--markdown", type=Path, help=f"write the page here (default {DEFAULT_PAGE.relative_to(ROOT)}"
+                                                 " for the regular layout)")
+    p.add_argument("--no-markdown", action="store_true", help="print the table only")
+    args = p.parse_args(argv)
+    if not 0 <= args.jitter < 0.5:
+        raise SystemExit("--jitter must be in [0, 0.5)")
+    results = measure(args.dx, args.jitter)
+    print_table(results, args.jitter)
+    page = args.markdown or (DEFAULT_PAGE if args.jitter == 0 else None)
+    if page and not args.no_markdown:
+        write_markdown(results, args.jitter, argv, page)
+        print(f"wrote {page}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
