@@ -1,6 +1,8 @@
 # gfdmix test suite: GoogleTest binaries run under mpiexec at several rank counts, plus case runs.
 set(GFDMIX_MPIEXEC ${MPIEXEC_EXECUTABLE})
 set(GFDMIX_MPI_FLAGS --oversubscribe ${MPIEXEC_PREFLAGS})
+# Open MPI refuses root without these; harmless otherwise.
+set(GFDMIX_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 add_library(gfdmix_test_main STATIC unit/petsc_gtest_main.cpp)
 target_link_libraries(gfdmix_test_main PUBLIC gfdmix_core GTest::gtest)
@@ -21,7 +23,7 @@ function(gfdmix_add_test)
              COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} ${n} ${GFDMIX_MPI_FLAGS}
                      $<TARGET_FILE:test_${T_NAME}> ${MPIEXEC_POSTFLAGS})
     set_tests_properties(${T_NAME}_np${n} PROPERTIES TIMEOUT ${T_TIMEOUT} PROCESSORS ${n}
-                         LABELS "${T_LABELS};np${n}")
+                         LABELS "${T_LABELS};np${n}" ENVIRONMENT "${GFDMIX_TEST_ENV}")
   endforeach()
 endfunction()
 
@@ -29,5 +31,8 @@ gfdmix_add_test(NAME particle_set SOURCES unit/test_particle_set.cpp RANKS 1 LAB
 gfdmix_add_test(NAME decomposition SOURCES unit/test_decomposition.cpp RANKS 1 2 3 LABELS parallel)
 gfdmix_add_test(NAME neighbor_list SOURCES unit/test_neighbor_list.cpp RANKS 1 2 LABELS unit)
 gfdmix_add_test(NAME gfd_operators SOURCES unit/test_gfd_operators.cpp RANKS 1 2 LABELS numerics)
+gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
 gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 600)
+gfdmix_add_test(NAME cavity_run SOURCES unit/test_cavity_run.cpp RANKS 1 2 LABELS cases TIMEOUT 300)
 include(io.cmake OPTIONAL)
+include(cases.cmake)

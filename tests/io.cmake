@@ -19,7 +19,7 @@ set(_xdmf_dir ${CMAKE_CURRENT_BINARY_DIR}/xdmf_readback)
 add_test(NAME xdmf_write_np2
          COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 ${GFDMIX_MPI_FLAGS} $<TARGET_FILE:test_snapshot_io> ${MPIEXEC_POSTFLAGS}
                  --gtest_filter=SnapshotIO.SeriesOfTwoSnapshots2D -output_dir ${_xdmf_dir})
-set_tests_properties(xdmf_write_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS "io;np2" FIXTURES_SETUP xdmf_series)
+set_tests_properties(xdmf_write_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS "io;np2" FIXTURES_SETUP xdmf_series ENVIRONMENT "${GFDMIX_TEST_ENV}")
 
 if(GFDMIX_IO_PYTHON)
   add_test(NAME xdmf_readback_np2 COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_xdmf_readback.py ${_xdmf_dir})

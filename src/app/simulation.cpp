@@ -256,6 +256,7 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
   }
   PetscCallMPI(MPI_Allreduce(&limited, &report_.wallLimited, 1, MPIU_INT, MPI_SUM, comm_));
   if (shifting_.enabled()) {
+    PetscCall(halo_.refreshPositions(ps_)); // the shift sees its neighbours where they moved to
     GfdOperators<Dim>   op(ps_, st_);
     std::vector<double> dr;
     const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());

@@ -85,6 +85,7 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();
+  if (A0_ && nLocal_ != ps.numOwned()) PetscCall(KSPReset(ksp_)); // migration changed the local size
   if (fresh) PetscCall(createMatrix(ps, st));
   const NeighborList      &nl = *st.nl;
   std::vector<PetscInt>    cols;
@@ -134,7 +135,11 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   // c: 1 on Laplacian rows (not on the reference row of A').
   PetscScalar *cv;
   PetscCall(VecGetArrayWrite(c_, &cv));
-  for (PetscInt i = 0; i < ps.numOwned(); ++i) cv[i] = laplacianRow(ps, i) && rowIndex[i] != pinned ? 1.0 : 0.0;
+  pinnedLaplacian_ = false;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    cv[i] = laplacianRow(ps, i) && rowIndex[i] != pinned ? 1.0 : 0.0;
+    if (rowIndex[i] == pinned) pinnedLaplacian_ = laplacianRow(ps, i);
+  }
   PetscCall(VecRestoreArrayWrite(c_, &cv));
   if (fresh) PetscCall(VecZeroEntries(q_));
   PetscCall(KSPSetOperators(ksp_, A_, A_));
@@ -169,6 +174,14 @@ PetscErrorCode Projection<Dim>::solve(const double *rhs, double *p, SolveStats *
   PetscCall(VecGetArrayWrite(b_, &a));
   for (PetscInt i = 0; i < nLocal_; ++i) a[i] = rhs[i];
   PetscCall(VecRestoreArrayWrite(b_, &a));
+  // The reference row becomes p_k = 0; its own equation is checked below through lambda.
+  PetscInt    lo, hi;
+  PetscScalar bk = 0, ck = 0;
+  PetscCall(VecGetOwnershipRange(b_, &lo, &hi));
+  if (pinned_ >= lo && pinned_ < hi) {
+    bk = rhs[pinned_ - lo];
+    ck = pinnedLaplacian_ ? 1.0 : 0.0;
+  }
   PetscCall(VecSetValue(b_, pinned_, 0.0, INSERT_VALUES));
   PetscCall(VecAssemblyBegin(b_));
   PetscCall(VecAssemblyEnd(b_));
@@ -179,19 +192,16 @@ PetscErrorCode Projection<Dim>::solve(const double *rhs, double *p, SolveStats *
   if (bordered_ && stats->reason >= 0) {
     if (!warmStart_) PetscCall(VecZeroEntries(q_));
     PetscCall(solveWith(c_, q_, stats));
-    // lambda = (A p1)_k / (A q)_k; both residual entries live on the owner of row k.
-    PetscScalar num = 0, den = 0, loc[2] = {0, 0}, glob[2];
-    PetscInt    lo, hi;
-    PetscCall(VecGetOwnershipRange(r_, &lo, &hi));
+    // Row k of A p = b - lambda c: (A p1)_k - lambda (A q)_k = b_k - lambda c_k.
+    PetscScalar loc[4] = {0, 0, bk, ck}, glob[4];
     PetscCall(MatMult(A0_, x_, r_));
     if (pinned_ >= lo && pinned_ < hi) PetscCall(VecGetValues(r_, 1, &pinned_, &loc[0]));
     PetscCall(MatMult(A0_, q_, r_));
     if (pinned_ >= lo && pinned_ < hi) PetscCall(VecGetValues(r_, 1, &pinned_, &loc[1]));
-    PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPIU_SCALAR, MPI_SUM, comm_));
-    num = glob[0];
-    den = glob[1];
+    PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPIU_SCALAR, MPI_SUM, comm_));
+    const PetscScalar den = glob[1] - glob[3];
     PetscCheck(den != 0, comm_, PETSC_ERR_NOT_CONVERGED, "PPE compatibility source: the uniform source does not reach the reference row");
-    stats->source = num / den;
+    stats->source = (glob[0] - glob[2]) / den;
     PetscCall(VecAXPY(x_, -stats->source, q_));
   }
   const PetscScalar *r;

@@ -38,7 +38,7 @@ public:
   PetscErrorCode solve(const double *rhs, double *p, SolveStats *stats);
   PetscErrorCode destroy();
   KSP            ksp() const { return ksp_; }
-  Mat            matrix() const { return A_; }
+  Mat            matrix() const { return A0_; } // the singular PPE matrix A (reference row not pinned)
   PetscBool      warmStart() const { return warmStart_; }
   PetscBool      bordered() const { return bordered_; }
   // Whether particle i carries a Laplacian row (and so a right-hand side): fluid and wall
@@ -64,6 +64,7 @@ private:
   int         layerField_ = -1;
   PetscInt    outerLayer_ = 0;
   PetscInt    nLocal_ = -1, pinned_ = -1;
+  bool        pinnedLaplacian_ = false; // whether the reference row is a Laplacian row
 };
 
 } // namespace gfdmix

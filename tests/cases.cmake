@@ -1,0 +1,30 @@
+# Every shipped options file runs a few steps with no unused option, on 2 ranks; bad input stops
+# with a message naming the option, the value and the accepted range.
+file(GLOB GFDMIX_CASE_FILES ${PROJECT_SOURCE_DIR}/cases/*.opts)
+foreach(opts ${GFDMIX_CASE_FILES})
+  get_filename_component(name ${opts} NAME_WE)
+  add_test(NAME case_${name}_np2
+           COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 ${GFDMIX_MPI_FLAGS} $<TARGET_FILE:gfdmix> -options_file ${opts}
+                   -max_steps 5 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/case_${name} -options_left)
+  set_tests_properties(case_${name}_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS "cases;np2" ENVIRONMENT "${GFDMIX_TEST_ENV}"
+                       FAIL_REGULAR_EXPRESSION "not used|Option left|ERROR" PASS_REGULAR_EXPRESSION "Run finished: max_steps reached")
+endforeach()
+
+# name | arguments | expected message
+set(GFDMIX_BAD_INPUTS
+  "negative_re|-re -5|Option -re = -5"
+  "bad_dx|-dx 0.3|Option -dx = 0.3"
+  "non_integer_cells|-dx 0.03|1/dx to be an integer"
+  "unknown_scene|-scene nowhere|-scene nowhere is not a known scene"
+  "bad_cfl|-cfl 2|Option -cfl = 2"
+  "missing_options_file|-options_file /nonexistent/case.opts|nonexistent/case.opts"
+  "unwritable_output|-output_dir /proc/gfdmix_out|/proc/gfdmix_out")
+foreach(entry ${GFDMIX_BAD_INPUTS})
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 0 name)
+  list(GET parts 1 args)
+  list(GET parts 2 message)
+  add_test(NAME bad_input_${name}
+           COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -max_steps 1 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/bad_${name} ${args} 2>&1); rc=$?; echo \"$out\" | head -5; [ $rc -ne 0 ] && echo \"$out\" | grep -qF -- '${message}'")
+  set_tests_properties(bad_input_${name} PROPERTIES ENVIRONMENT "${GFDMIX_TEST_ENV}" TIMEOUT 30 LABELS "cases;np1")
+endforeach()

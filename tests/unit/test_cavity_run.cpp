@@ -1,0 +1,78 @@
+// Short cavity runs: the distributed run equals a serial run of the same case to round-off, and
+// the projection removes the divergence of the predicted velocity away from the lid corners.
+#include <gfdmix/app/simulation.hpp>
+#include <gtest/gtest.h>
+
+using namespace gfdmix;
+
+namespace {
+
+const char *kCase = "-scene cavity -re 100 -dx 0.05 -shift_coeff 0.1 -ppe_ksp_rtol 1e-12 -output_dir test_cavity_run_output";
+
+PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(nullptr));
+  PetscCall(PetscOptionsInsertString(nullptr, kCase));
+  Simulation<2> sim;
+  PetscCall(sim.setUp(comm));
+  for (PetscInt s = 0; s < steps; ++s) PetscCall(sim.step());
+  PetscCall(sim.gatherState(state));
+  *last = sim.lastReport();
+  PetscCall(sim.destroy());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+TEST(CavityRun, DistributedEqualsSerial)
+{
+  int rank;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  const PetscInt      steps = 20;
+  std::vector<double> par, ser;
+  StepReport          rp, rs;
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &par, &rp), 0);
+  double diff = 0;
+  if (rank == 0) {
+    ASSERT_EQ(RunSteps(PETSC_COMM_SELF, steps, &ser, &rs), 0);
+    ASSERT_EQ(par.size(), ser.size()) << "same fluid particles";
+    for (size_t k = 0; k < par.size(); k += 6) ASSERT_EQ(par[k], ser[k]) << "same gids in the same order";
+    // gid, x, y, u, v, p per particle; the pressure is compared as it is (same reference particle).
+    for (size_t k = 0; k < par.size(); ++k) diff = std::max(diff, std::abs(par[k] - ser[k]));
+    std::printf("max |distributed - serial| over positions, velocities, pressures after %d steps: %.3e\n", (int)steps, diff);
+  }
+  MPI_Bcast(&diff, 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  EXPECT_LT(diff, 1e-9) << "round-off only: KSP rtol is 1e-12";
+}
+
+TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
+{
+  PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
+  PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
+  Simulation<2> sim;
+  ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+  for (int s = 0; s < 50; ++s) ASSERT_EQ(sim.step(), 0);
+  // div(u) after projection on fluid particles at least 3h from the lid corners.
+  const auto &ps  = sim.particles();
+  const int   div = ps.fieldIndex("divergence");
+  double      loc[3] = {0, 0, 0}, glob[3];
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    const double dc = std::min((ps.x[i] - Point<2>(0, 1)).norm(), (ps.x[i] - Point<2>(1, 1)).norm());
+    if (dc < 0.15) continue;
+    const double d = ps.data(div)[i];
+    loc[0] += d * d;
+    loc[1] += 1;
+    loc[2] = std::max(loc[2], std::abs(d));
+  }
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(&loc[2], &glob[2], 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  const double rms = std::sqrt(glob[0] / glob[1]);
+  PetscPrintf(PETSC_COMM_WORLD, "t = %.2f: div(u) away from the lid corners: rms %.3e, max %.3e (all fluid: rms %.3e, max %.3e)\n", (double)sim.time(), rms, glob[2],
+              (double)sim.lastReport().divRms, (double)sim.lastReport().divMax);
+  // U / dx = 20 is the scale of an unprojected velocity gradient here.
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(glob[2], 0.5);
+  ASSERT_EQ(sim.destroy(), 0);
+}
