@@ -408,7 +408,7 @@ PetscErrorCode Simulation<Dim>::run()
     }
   }
   PetscCall(PetscLogStagePop());
-  PetscCall(monitor(true));
+  if (stepCount_ % opt_.monitorInterval) PetscCall(monitor(true));
   if (xdmf_.entries().empty() || xdmf_.entries().back().step != stepCount_) PetscCall(writeOutput());
   PetscCall(PetscPrintf(comm_, "Run finished: %s at step %" PetscInt_FMT ", t = %g, wall time %.1f s, %" PetscInt_FMT " neighbour rebuilds\n", why, stepCount_, (double)t_,
                         MPI_Wtime() - wallStart_, rebuilds_));

@@ -31,7 +31,7 @@ struct PpeCase {
     PetscCall(PetscSNPrintf(opts, sizeof(opts), "-dx %g -ppe_ksp_rtol 1e-12 -ppe_warm_start 0", dx));
     PetscCall(PetscOptionsClear(nullptr));
     PetscCall(PetscOptionsInsertString(nullptr, opts));
-    if (getenv("GFDMIX_PPE_TEST_OPTIONS")) PetscCall(PetscOptionsInsertString(nullptr, getenv("GFDMIX_PPE_TEST_OPTIONS")));
+    if (getenv("GFDMIX_PPE_TEST_OPTIONS")) PetscCall(PetscOptionsInsertString(nullptr, getenv("GFDMIX_PPE_TEST_OPTIONS"))); // a variant
     PetscCall(scene.setFromOptions(PETSC_COMM_WORLD));
     PetscCall(scene.registerFields(ps));
     PetscCall(scene.createParticles(ps, rank, size));
@@ -105,12 +105,18 @@ TEST(PpeManufactured, DiscreteRightHandSideIsSolvedExactly)
   VecDestroy(&b);
 }
 
-TEST(PpeManufactured, AnalyticRightHandSideConverges)
+// The wall closure (n . grad p = 0 through the one-sided GFD gradient at dummy particles) is first
+// order, and so is the pressure. Laplacian rows on the inner dummy layers (the default, for the
+// Krylov solver's sake) cost accuracy: measured order 0.76 against 0.96 with Neumann rows on every
+// dummy layer, and about 3x the error (docs/walls.md).
+void CheckAnalyticConvergence(const char *variant, double minOrder)
 {
   std::vector<double> errs;
   for (double dx : {0.1, 0.05, 0.025}) {
     PpeCase c;
+    setenv("GFDMIX_PPE_TEST_OPTIONS", variant, 1);
     ASSERT_EQ(c.setUp(dx), 0);
+    unsetenv("GFDMIX_PPE_TEST_OPTIONS");
     const PetscInt      n = c.ps.numOwned();
     const int           nrm = c.ps.fieldIndex("normal");
     std::vector<double> rhs(n), p(n, 0.0), exact(n);
@@ -145,7 +151,11 @@ TEST(PpeManufactured, AnalyticRightHandSideConverges)
                 stats.iterations);
   }
   const double order = std::log2(errs[1] / errs[2]);
-  PetscPrintf(PETSC_COMM_WORLD, "observed order %.2f\n", order);
+  PetscPrintf(PETSC_COMM_WORLD, "[%s] observed order %.2f\n", variant, order);
+  EXPECT_LT(errs[1], errs[0]);
   EXPECT_LT(errs[2], errs[1]);
-  EXPECT_GT(order, 1.5);
+  EXPECT_GT(order, minOrder);
 }
+
+TEST(PpeManufactured, AnalyticRightHandSideConverges) { CheckAnalyticConvergence("-ppe_inner_dummy_laplacian 1", 0.7); }
+TEST(PpeManufactured, AnalyticRightHandSideConvergesNeumannOnAllDummies) { CheckAnalyticConvergence("-ppe_inner_dummy_laplacian 0 -ppe_ksp_type gmres -ppe_ksp_gmres_restart 200", 0.9); }

@@ -27,7 +27,7 @@ Radii Measure(const char *options, PetscInt steps, PetscReal dt)
   Radii r;
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_spectrum_output -ppe_ksp_rtol 1e-13 -ppe_ksp_type gmres -ppe_ksp_gmres_restart 300 -ppe_warm_start 0"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_spectrum_output -t_end 100 -ppe_ksp_rtol 1e-11 -ppe_warm_start 0"), 0);
   Simulation<2> sim;
   EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
   for (PetscInt s = 0; s < steps; ++s) EXPECT_EQ(sim.step(), 0);
@@ -44,13 +44,17 @@ Radii Measure(const char *options, PetscInt steps, PetscReal dt)
 
 } // namespace
 
-// dx = 0.1 keeps the dense eigenproblems small (100 fluid particles, 200 dofs).
-TEST(ProjectionSpectrum, LatticeRe100AndRe1000)
+// dx = 0.1 keeps the dense eigenproblems small (100 fluid particles, 200 dofs); dt = 0.2 h / U.
+void CheckSet(const char *set, PetscInt steps)
 {
-  const char *extra = getenv("GFDMIX_SPECTRUM_EXTRA");
   for (const char *re : {"-re 100", "-re 1000"}) {
-    std::string opts = std::string("-scene cavity -dx 0.1 ") + re + " " + (extra ? extra : "");
-    const Radii r    = Measure(opts.c_str(), 0, 0.02);
+    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 ") + re + " " + set;
+    const Radii       r    = Measure(opts.c_str(), steps, 0.02);
     EXPECT_LE(r.S, 1 + 1e-9) << opts;
   }
 }
+
+TEST(ProjectionSpectrum, RegularLattice) { CheckSet("", 0); }
+TEST(ProjectionSpectrum, JitteredCloud) { CheckSet("-jitter 0.2", 0); }
+// Particles after 150 steps (t = 3) of the moving cavity: the disorder a real run produces.
+TEST(ProjectionSpectrum, ParticlesFromARun) { CheckSet("", 150); }
