@@ -168,6 +168,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
   }
   PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
+  fallbacks_ += report_.ppe.fallbacks;
   if (report_.ppe.reason < 0) {
     PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
                           KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
@@ -374,8 +375,8 @@ PetscErrorCode Simulation<Dim>::monitor(bool force)
   char            rate[32] = "-";
   if (report_.keRate >= 0) PetscCall(PetscSNPrintf(rate, sizeof(rate), "%.2e", (double)report_.keRate));
   PetscCall(PetscPrintf(comm_,
-                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
-                        stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, (double)report_.divMax,
+                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e fallbacks %" PetscInt_FMT " | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
+                        stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, fallbacks_, (double)report_.divMax,
                         (double)report_.divRms, (double)report_.kinetic, rate, report_.wallLimited, (double)elapsed, (double)eta));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

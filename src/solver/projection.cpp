@@ -10,12 +10,14 @@ PetscErrorCode Projection<Dim>::setUp(MPI_Comm comm)
 {
   const char *modes[] = {"source", "pin"};
   PetscInt    mode    = 0;
+  PetscBool   useFallback = PETSC_TRUE;
   PetscFunctionBeginUser;
   comm_ = comm;
   PetscCallMPI(MPI_Comm_rank(comm, &rank_));
   PetscOptionsBegin(comm, "ppe_", "Pressure Poisson equation", "gfdmix");
   PetscCall(PetscOptionsBool("-warm_start", "Start each PPE solve from the previous pressure", "gfdmix", warmStart_, &warmStart_, nullptr));
   PetscCall(PetscOptionsBool("-inner_dummy_laplacian", "Laplacian rows on dummy layers inside the outermost one (Neumann only there)", "gfdmix", innerLaplacian_, &innerLaplacian_, nullptr));
+  PetscCall(PetscOptionsBool("-fallback", "Re-solve with GMRES (prefix ppe_fallback_) when the PPE KSP fails", "gfdmix", useFallback, &useFallback, nullptr));
   PetscCall(PetscOptionsEList("-constant", "How the singular pure-Neumann PPE is closed", "gfdmix", modes, 2, modes[mode], &mode, nullptr));
   PetscOptionsEnd();
   bordered_ = mode == 0 ? PETSC_TRUE : PETSC_FALSE;
@@ -33,6 +35,20 @@ PetscErrorCode Projection<Dim>::setUp(MPI_Comm comm)
   PetscCall(PetscObjectTypeCompare((PetscObject)ksp_, KSPPREONLY, &preonly));
   if (preonly) warmStart_ = PETSC_FALSE;
   PetscCall(KSPSetInitialGuessNonzero(ksp_, warmStart_));
+  if (useFallback) {
+    PetscCall(KSPCreate(comm, &fallback_));
+    PetscCall(PetscObjectSetName((PetscObject)fallback_, "ppe_fallback"));
+    PetscCall(KSPSetOptionsPrefix(fallback_, "ppe_fallback_"));
+    PetscCall(KSPSetType(fallback_, KSPGMRES));
+    PetscCall(KSPGMRESSetRestart(fallback_, 200));
+    PetscCall(KSPGetPC(fallback_, &pc));
+    PetscCall(PCSetType(pc, PCJACOBI));
+    PetscReal rtol, abstol, dtol;
+    PetscInt  maxit;
+    PetscCall(KSPGetTolerances(ksp_, &rtol, &abstol, &dtol, &maxit));
+    PetscCall(KSPSetTolerances(fallback_, rtol, abstol, dtol, maxit));
+    PetscCall(KSPSetFromOptions(fallback_));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -156,6 +172,19 @@ PetscErrorCode Projection<Dim>::solveWith(Vec rhs, Vec x, SolveStats *stats)
   PetscCall(KSPGetIterationNumber(ksp_, &one.iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &one.residual));
   PetscCall(KSPGetConvergedReason(ksp_, &one.reason));
+  if (one.reason < 0 && fallback_) {
+    // BiCGStab can break down (rho -> 0) on this non-symmetric matrix; GMRES cannot. Re-solve
+    // this system with the fallback KSP (prefix ppe_fallback_) and count it.
+    PetscCall(PetscInfo(ksp_, "PPE: %s after %" PetscInt_FMT " iterations, re-solving with the fallback KSP\n", KSPConvergedReasons[one.reason], one.iterations));
+    PetscCall(KSPSetOperators(fallback_, A_, A_));
+    PetscCall(KSPSolve(fallback_, rhs, x));
+    PetscInt its;
+    PetscCall(KSPGetIterationNumber(fallback_, &its));
+    one.iterations += its;
+    PetscCall(KSPGetResidualNorm(fallback_, &one.residual));
+    PetscCall(KSPGetConvergedReason(fallback_, &one.reason));
+    stats->fallbacks++;
+  }
   stats->iterations += one.iterations;
   stats->residual = std::max(stats->residual, one.residual);
   if (one.reason < 0 || stats->reason >= 0) stats->reason = one.reason;
@@ -220,6 +249,7 @@ PetscErrorCode Projection<Dim>::destroy()
   PetscCall(MatDestroy(&A_));
   for (Vec *v : {&b_, &x_, &c_, &q_, &r_}) PetscCall(VecDestroy(v));
   PetscCall(KSPDestroy(&ksp_));
+  PetscCall(KSPDestroy(&fallback_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

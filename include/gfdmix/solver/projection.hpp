@@ -22,6 +22,7 @@ struct SolveStats {
   PetscInt           iterations = 0;
   PetscReal          residual   = 0; // final residual norm as the KSP reports it
   PetscReal          source     = 0; // lambda: the uniform source that made the system compatible
+  PetscInt           fallbacks  = 0; // solves redone with the fallback KSP
   KSPConvergedReason reason     = KSP_CONVERGED_ITERATING;
 };
 
@@ -59,7 +60,7 @@ private:
   PetscMPIInt rank_ = 0;
   Mat         A0_ = nullptr, A_ = nullptr; // singular PPE matrix, and with the reference row pinned
   Vec         b_ = nullptr, x_ = nullptr, c_ = nullptr, q_ = nullptr, r_ = nullptr;
-  KSP         ksp_  = nullptr;
+  KSP         ksp_  = nullptr, fallback_ = nullptr;
   PetscBool   warmStart_ = PETSC_TRUE, bordered_ = PETSC_TRUE, innerLaplacian_ = PETSC_TRUE;
   int         layerField_ = -1;
   PetscInt    outerLayer_ = 0;
