@@ -29,6 +29,7 @@ add_library(gfdmix_core
   src/solver/projection.cpp
   src/solver/time_step.cpp
   src/solver/shifting.cpp
+  src/solver/wall_mirror.cpp
   src/app/simulation.cpp
   src/app/frozen_step_operator.cpp
 )

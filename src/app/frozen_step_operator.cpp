@@ -12,6 +12,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   PetscCall(updateNeighbours());
   PetscCall(BuildStencils(ps_, nl_, h_, &st_));
   const ParticleSet<Dim> saved = ps_;
+  homogeneous_                 = true;
   // Fluid particles of this rank in gid order, and the global count and offset of their dofs.
   std::vector<PetscInt> fluid;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
@@ -28,6 +29,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
     std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
     if (k >= offset && k < offset + nmine) ps_.data(vel_)[fluid[(k - offset) / Dim] * Dim + (k - offset) % Dim] = 1.0;
     PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
+    PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true)); // dummies are part of the linear map
     if (withTerms) PetscCall(predict(dt));
     else {
       ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
@@ -39,7 +41,8 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
     PetscCallMPI(MPI_Allreduce(col.data(), colAll.data(), total, MPI_DOUBLE, MPI_SUM, comm_));
     std::copy(colAll.begin(), colAll.end(), M->begin() + static_cast<size_t>(k) * total);
   }
-  ps_ = saved;
+  ps_          = saved;
+  homogeneous_ = false;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

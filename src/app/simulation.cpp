@@ -38,6 +38,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   h_       = scene_->smoothingLength();
   support_ = kKernelSupport * h_;
   PetscCall(scene_->registerFields(ps_));
+  PetscCall(mirror_.setFromOptions(comm));
+  PetscCall(mirror_.registerFields(ps_));
   vel_    = ps_.fieldIndex("velocity");
   p_      = ps_.fieldIndex("pressure");
   normal_ = ps_.fieldIndex("normal");
@@ -56,6 +58,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(EnsureOutputDir(comm, opt_.outputDir));
 
   PetscCall(scene_->createParticles(ps_, rank_, size_));
+  PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_));
   PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));
   PetscCall(decomp_.balance(ps_));
   PetscCall(Migrate(decomp_, ps_));
@@ -161,8 +164,14 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   // velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source.
   rhs_.resize(n);
   work_.resize(n);
-  op.divergence(ustar_.data(), rhs_.data());
-  op.divergence(ustar_.data(), work_.data(), true);
+  const double *ud = ustar_.data();
+  if (mirror_.mirrored() && !mirror_.mirroredInPpe()) { // the divergence sees dummies at the wall velocity
+    uppe_.assign(ustar_.begin(), ustar_.end());
+    mirror_.wallValues(ps_, uppe_.data(), homogeneous_);
+    ud = uppe_.data();
+  }
+  op.divergence(ud, rhs_.data());
+  op.divergence(ud, work_.data(), true);
   for (PetscInt i = 0; i < n; ++i) {
     const bool lap = ppe_.laplacianRow(ps_, i);
     rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
@@ -329,6 +338,7 @@ PetscErrorCode Simulation<Dim>::step()
   goodT_    = t_;
   goodStep_ = stepCount_;
   PetscCall(BuildStencils(ps_, nl_, h_, &st_));
+  PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCall(diagnose(0));
   PetscCall(timeStep_.compute(h_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));

@@ -8,6 +8,7 @@
 #include <gfdmix/solver/projection.hpp>
 #include <gfdmix/solver/shifting.hpp>
 #include <gfdmix/solver/time_step.hpp>
+#include <gfdmix/solver/wall_mirror.hpp>
 #include <deque>
 
 namespace gfdmix {
@@ -71,6 +72,8 @@ private:
   Stencils<Dim>                         st_;
   Projection<Dim>                       ppe_;
   Shifting<Dim>                         shifting_;
+  WallMirror<Dim>                       mirror_;
+  bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
   int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1;
@@ -79,7 +82,7 @@ private:
   bool                                  rebuilt_ = true;
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
-  std::vector<double>                   ustar_, rhs_, work_;
+  std::vector<double>                   ustar_, uppe_, rhs_, work_;
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   PetscInt                              goodStep_ = 0;

@@ -22,6 +22,12 @@ public:
   PetscInt       pinnedParticle() const override { return pinned_; }
   PetscErrorCode view(MPI_Comm comm) const override;
   PetscInt       wallLayers() const override { return layers_; }
+  // Reflection through the wall line(s) the dummy lies behind (through the corner point for corner dummies).
+  bool mirrorPoint(const Point<2> &x, Point<2> *xm) const override
+  {
+    for (int d = 0; d < 2; ++d) (*xm)[d] = x[d] < 0 ? -x[d] : (x[d] > 1 ? 2 - x[d] : x[d]);
+    return true;
+  }
 
 private:
   PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;

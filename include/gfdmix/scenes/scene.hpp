@@ -30,6 +30,9 @@ public:
   virtual PetscInt pinnedParticle() const = 0;
   // Number of dummy layers behind the walls (0 without walls).
   virtual PetscInt wallLayers() const { return 0; }
+  // Mirror image inside the fluid of the dummy particle at x, for mirrored (antisymmetric)
+  // no-slip dummy velocities; false if the scene has none.
+  virtual bool mirrorPoint(const Point<Dim> &, Point<Dim> *) const { return false; }
   virtual PetscErrorCode view(MPI_Comm comm) const = 0;
 };
 

@@ -1,0 +1,48 @@
+// Antisymmetric (mirrored) dummy velocities for no-slip walls: u_d = 2 u_w - u(x_m), with x_m the
+// scene's mirror image of dummy d inside the fluid and u(x_m) a kernel-weighted linear MLS fit of
+// the fluid and wall particles around x_m. Dummies that carry the plain wall velocity put a kink in
+// the velocity behind the wall, which biases the viscous Laplacian at the first fluid layers by
+// O(nu |du/dn| / dx) and weakens the wall shear (the lid drives too little).
+//
+// Parallel: x_m can lie farther from d than the halo reaches (4 dx for the outer layer, 5.7 dx at a
+// corner), so every rank adds its owned particles' contributions to the MLS moments of all mirror
+// points and one MPI_Allreduce sums them; the cost is one reduction of (Dim+1)(2 Dim+1) doubles
+// per dummy and step, fine while dummies are a boundary-sized set.
+#pragma once
+#include <gfdmix/parallel/halo.hpp>
+#include <gfdmix/scenes/scene.hpp>
+#include <unordered_map>
+
+namespace gfdmix {
+
+template <int Dim>
+class WallMirror {
+public:
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+  // Registers 'wall_velocity' (the prescribed velocity of wall and dummy particles).
+  PetscErrorCode registerFields(ParticleSet<Dim> &ps);
+  // After the scene created its particles (which carry the wall velocity): stores the wall velocity
+  // and collects the mirror points of every dummy on every rank. Collective.
+  PetscErrorCode setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h);
+  // Sets the velocity of owned dummies (mirrored, or the wall velocity when disabled) and refreshes
+  // the ghosts' velocities. homogeneous: wall velocities taken as zero (frozen-operator probes). Collective.
+  PetscErrorCode apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const;
+  // Overwrites dummy entries (owned and ghost) of u with the wall velocity (0 if homogeneous).
+  void wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const;
+  bool mirrored() const { return mirror_; }
+  bool mirroredInPpe() const { return mirror_ && ppe_; }
+
+private:
+  MPI_Comm                               comm_ = MPI_COMM_NULL;
+  PetscBool                              mirror_ = PETSC_TRUE, ppe_ = PETSC_TRUE;
+  int                                    wallVel_ = -1;
+  PetscReal                              h_ = 0;
+  std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot
+  std::unordered_map<PetscInt, PetscInt> slot_; // dummy gid -> slot
+  // Cell list of the mirror points (they never move): cells of width 3h over their bounding box.
+  Point<Dim>                             lo_;
+  std::array<int, Dim>                   nc_{};
+  std::vector<PetscInt>                  start_, members_;
+};
+
+} // namespace gfdmix

@@ -1,0 +1,162 @@
+// Mirrored dummy velocities (see wall_mirror.hpp).
+#include <gfdmix/core/log_events.hpp>
+#include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/solver/wall_mirror.hpp>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace gfdmix {
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  PetscOptionsBegin(comm, nullptr, "Dummy-particle velocities", "gfdmix");
+  PetscCall(PetscOptionsBool("-dummy_mirror", "Dummies carry the mirrored velocity 2 u_w - u(x_mirror) (else the wall velocity)", "gfdmix", mirror_, &mirror_, nullptr));
+  PetscCall(PetscOptionsBool("-dummy_mirror_ppe", "The PPE divergence sees the mirrored dummy velocities (else the wall velocity)", "gfdmix", ppe_, &ppe_, nullptr));
+  PetscOptionsEnd();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::registerFields(ParticleSet<Dim> &ps)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ps.registerField("wall_velocity", Dim, false, &wallVel_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h)
+{
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  h_    = h;
+  std::vector<double> mine; // gid, mirror point
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    for (int d = 0; d < Dim; ++d) ps.data(wallVel_)[i * Dim + d] = isFluid(ps.kind[i]) ? 0.0 : ps.data(vel)[i * Dim + d];
+    Point<Dim> xm;
+    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
+    PetscCheck(scene.mirrorPoint(ps.x[i], &xm), PETSC_COMM_SELF, PETSC_ERR_SUP, "Scene %s gives no mirror point for dummy gid %" PetscInt_FMT ": use -dummy_mirror 0",
+               scene.name(), ps.gid[i]);
+    mine.push_back(static_cast<double>(ps.gid[i]));
+    for (int d = 0; d < Dim; ++d) mine.push_back(xm[d]);
+  }
+  PetscMPIInt size, count = static_cast<PetscMPIInt>(mine.size());
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  std::vector<PetscMPIInt> counts(size), displ(size + 1, 0);
+  PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+  for (int r = 0; r < size; ++r) displ[r + 1] = displ[r] + counts[r];
+  std::vector<double> all(displ[size]);
+  PetscCallMPI(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm));
+  const PetscInt nd = static_cast<PetscInt>(all.size()) / (Dim + 1);
+  xm_.resize(nd);
+  slot_.clear();
+  for (PetscInt s = 0; s < nd; ++s) {
+    slot_[static_cast<PetscInt>(all[s * (Dim + 1)])] = s;
+    for (int d = 0; d < Dim; ++d) xm_[s][d] = all[s * (Dim + 1) + 1 + d];
+  }
+  // Cell list of the mirror points.
+  const double support = kKernelSupport * h_;
+  lo_                  = nd ? xm_[0] : Point<Dim>::Zero();
+  Point<Dim> hi        = lo_;
+  for (const auto &x : xm_) {
+    lo_ = lo_.cwiseMin(x);
+    hi  = hi.cwiseMax(x);
+  }
+  size_t ncell = 1;
+  for (int d = 0; d < Dim; ++d) ncell *= (nc_[d] = static_cast<int>(std::floor((hi[d] - lo_[d]) / support)) + 1);
+  start_.assign(ncell + 1, 0);
+  members_.resize(nd);
+  std::vector<size_t> cell(nd);
+  for (PetscInt s = 0; s < nd; ++s) {
+    size_t c = 0;
+    for (int d = Dim - 1; d >= 0; --d) c = c * nc_[d] + static_cast<size_t>((xm_[s][d] - lo_[d]) / support);
+    start_[(cell[s] = c) + 1]++;
+  }
+  for (size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+  std::vector<PetscInt> fill(start_.begin(), start_.end() - 1);
+  for (PetscInt s = 0; s < nd; ++s) members_[fill[cell[s]]++] = s;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+void WallMirror<Dim>::wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const
+{
+  for (PetscInt i = 0; i < ps.numTotal(); ++i)
+    if (ps.kind[i] == static_cast<int>(Kind::Dummy))
+      for (int d = 0; d < Dim; ++d) u[i * Dim + d] = homogeneous ? 0.0 : ps.data(wallVel_)[i * Dim + d];
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const
+{
+  PetscFunctionBeginUser;
+  if (!mirror_) {
+    wallValues(ps, u, homogeneous);
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  // Linear MLS around x_m with the basis p = (1, (x_j - x_m)/h): moments M = sum w p p^T (m x m)
+  // and b = sum w p u_j^T (m x Dim), from owned fluid and wall particles, summed over ranks.
+  constexpr int  m = Dim + 1, stride = m * m + m * Dim;
+  const double   support = kKernelSupport * h_;
+  const PetscInt nd      = static_cast<PetscInt>(xm_.size());
+  std::vector<double> acc(static_cast<size_t>(nd) * stride, 0.0);
+  for (PetscInt j = 0; j < ps.numOwned(); ++j) {
+    if (ps.kind[j] == static_cast<int>(Kind::Dummy)) continue; // dummies hold extrapolated values
+    std::array<int, Dim> c0;
+    bool                 outside = false;
+    for (int d = 0; d < Dim; ++d) {
+      c0[d]   = static_cast<int>(std::floor((ps.x[j][d] - lo_[d]) / support));
+      outside = outside || c0[d] < -1 || c0[d] > nc_[d];
+    }
+    if (outside) continue;
+    for (int b = 0; b < static_cast<int>(std::pow(3, Dim)); ++b) {
+      size_t cell = 0;
+      bool   valid = true;
+      for (int d = Dim - 1, bb = b; d >= 0; --d) {
+        const int cd = c0[d] + (bb % 3) - 1;
+        bb /= 3;
+        valid = valid && cd >= 0 && cd < nc_[d];
+        cell  = cell * nc_[d] + cd;
+      }
+      if (!valid) continue;
+      for (PetscInt k = start_[cell]; k < start_[cell + 1]; ++k) {
+        const PetscInt   s = members_[k];
+        const Point<Dim> r = (ps.x[j] - xm_[s]) / h_;
+        const double     w = QuinticKernel(r.norm());
+        if (w <= 0) continue;
+        double p[m] = {1.0};
+        for (int d = 0; d < Dim; ++d) p[d + 1] = r[d];
+        double *a = &acc[static_cast<size_t>(s) * stride];
+        for (int x = 0; x < m; ++x) {
+          for (int y = 0; y < m; ++y) a[x * m + y] += w * p[x] * p[y];
+          for (int d = 0; d < Dim; ++d) a[m * m + x * Dim + d] += w * p[x] * u[j * Dim + d];
+        }
+      }
+    }
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
+    const auto it = slot_.find(ps.gid[i]);
+    PetscCheck(it != slot_.end(), PETSC_COMM_SELF, PETSC_ERR_PLIB, "Dummy gid %" PetscInt_FMT " has no mirror point", ps.gid[i]);
+    const double                           *a = &acc[static_cast<size_t>(it->second) * stride];
+    const Eigen::Matrix<double, m, m>       M = Eigen::Map<const Eigen::Matrix<double, m, m, Eigen::RowMajor>>(a);
+    const Eigen::Matrix<double, m, Dim>     B = Eigen::Map<const Eigen::Matrix<double, m, Dim, Eigen::RowMajor>>(a + m * m);
+    const double                            scale = M.trace() / m;
+    PetscCheck(scale > 0 && M.determinant() / std::pow(scale, m) > 1e-10, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
+               "Singular mirror fit for dummy gid %" PetscInt_FMT ": too few fluid or wall particles within 3h of its mirror point", ps.gid[i]);
+    const Eigen::Matrix<double, m, Dim> coef = M.ldlt().solve(B);
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (homogeneous ? 0.0 : 2 * ps.data(wallVel_)[i * Dim + d]) - coef(0, d);
+  }
+  PetscCall(halo.refreshReals(u, Dim));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template class WallMirror<2>;
+template class WallMirror<3>;
+
+} // namespace gfdmix
