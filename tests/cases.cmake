@@ -28,3 +28,17 @@ foreach(entry ${GFDMIX_BAD_INPUTS})
            COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -max_steps 1 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/bad_${name} ${args} 2>&1); rc=$?; echo \"$out\" | head -5; [ $rc -ne 0 ] && echo \"$out\" | grep -qF -- '${message}'")
   set_tests_properties(bad_input_${name} PROPERTIES ENVIRONMENT "${GFDMIX_TEST_ENV}" TIMEOUT 30 LABELS "cases;np1")
 endforeach()
+
+# A KSP that cannot converge (too few iterations allowed) is re-solved by the GMRES fallback, on 2
+# ranks with migration changing the local sizes, and the run completes.
+add_test(NAME ppe_fallback_np2
+         COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 ${GFDMIX_MPI_FLAGS} $<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re100.opts
+                 -max_steps 40 -monitor_interval 40 -ppe_ksp_max_it 30 -ppe_fallback_ksp_max_it 2000 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/ppe_fallback)
+set_tests_properties(ppe_fallback_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS "cases;np2" ENVIRONMENT "${GFDMIX_TEST_ENV}"
+                     PASS_REGULAR_EXPRESSION "fallbacks +[1-9][0-9]* .*\nRun finished: max_steps reached")
+
+# A run that blows up stops with a diagnosis and leaves its last good state: an absurd fixed time
+# step at Re = 1000 must end with the speed limit, the step and the particle named.
+add_test(NAME blowup_diagnosed
+         COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re1000.opts -dt 0.2 -t_end 50 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/blowup 2>&1); rc=$?; echo \"$out\" | grep -E 'Run stopped|PPE solve failed' | head -3; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'Run stopped at step' && test -s ${CMAKE_CURRENT_BINARY_DIR}/blowup/gfdmix.xmf")
+set_tests_properties(blowup_diagnosed PROPERTIES TIMEOUT 120 LABELS "cases;np1" ENVIRONMENT "${GFDMIX_TEST_ENV}")

@@ -304,6 +304,20 @@ PetscErrorCode Simulation<Dim>::checkHealth(PetscReal)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// A Laplacian row on a one-sided stencil (eq. 13 not positive) means the particles have become too
+// disordered or have piled up against a wall: stop with a diagnosis rather than assemble garbage.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::checkStencils()
+{
+  PetscFunctionBeginUser;
+  PetscInt bad = PETSC_MAX_INT, all;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (ppe_.laplacianRow(ps_, i) && !st_.hasLaplacian(i)) bad = std::min(bad, ps_.gid[i]);
+  PetscCallMPI(MPI_Allreduce(&bad, &all, 1, MPIU_INT, MPI_MIN, comm_));
+  if (all != PETSC_MAX_INT) PetscCall(fail(all, "a one-sided GFD stencil where the PPE needs a Laplacian (particles too disordered; try a smaller -dt or -cfl)"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // Writes the last good state, names the cause, the step and the particle, and returns an error.
 template <int Dim>
 PetscErrorCode Simulation<Dim>::fail(PetscInt gid, const char *what)
@@ -338,6 +352,7 @@ PetscErrorCode Simulation<Dim>::step()
   goodT_    = t_;
   goodStep_ = stepCount_;
   PetscCall(BuildStencils(ps_, nl_, h_, &st_));
+  PetscCall(checkStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCall(diagnose(0));

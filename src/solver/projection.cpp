@@ -101,7 +101,10 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();
-  if (A0_ && nLocal_ != ps.numOwned()) PetscCall(KSPReset(ksp_)); // migration changed the local size
+  if (A0_ && nLocal_ != ps.numOwned()) { // migration changed the local size
+    PetscCall(KSPReset(ksp_));
+    if (fallback_) PetscCall(KSPReset(fallback_));
+  }
   if (fresh) PetscCall(createMatrix(ps, st));
   const NeighborList      &nl = *st.nl;
   std::vector<PetscInt>    cols;

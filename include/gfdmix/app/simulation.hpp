@@ -55,6 +55,7 @@ private:
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode diagnose(PetscReal dt);
   PetscErrorCode checkHealth(PetscReal dt);
+  PetscErrorCode checkStencils();
   PetscErrorCode writeOutput();
   PetscErrorCode monitor(bool force);
   PetscErrorCode fail(PetscInt gid, const char *what);

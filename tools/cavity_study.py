@@ -1,0 +1,141 @@
+#!/usr/bin/python3
+"""Cavity verification study: runs the single-phase cavities at several spacings, compares each final
+state with Ghia (1982) and, at Re = 1000, Botella & Peyret (1998), and writes a Markdown table and two
+PNG plots (error against spacing, error against wall time) into docs/.
+
+    tools/cavity_study.py                       # all cases, 2 ranks, results into docs/
+    tools/cavity_study.py --cases 100:0.05:30   # Re:dx:t_end, comma separated
+    tools/cavity_study.py --reuse               # re-analyse finished runs without running them again
+
+Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line.
+"""
+import argparse
+import os
+import platform
+import re as regex
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cavity_centerlines  # noqa: E402
+import xdmf_reader  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_CASES = "100:0.05:30,100:0.025:30,1000:0.05:60,1000:0.025:60"
+FINISHED = regex.compile(r"Run finished: (.*) at step (\d+), t = ([0-9.e+-]+), wall time ([0-9.]+) s")
+STEP = regex.compile(r"^step +(\d+) .* ppe +(\d+) it")
+
+
+def parse_cases(text):
+    cases = []
+    for item in text.split(","):
+        re_, dx, t_end = item.split(":")
+        cases.append((int(re_), float(dx), float(t_end)))
+    return cases
+
+
+def run_case(exe, re_, dx, t_end, ranks, out_root, extra, reuse):
+    """Runs one case unless a finished log exists and reuse is set; returns (output folder, log text)."""
+    name = f"re{re_}_dx{dx:g}"
+    out = out_root / name
+    log = out_root / f"{name}.log"
+    if not (reuse and log.exists() and FINISHED.search(log.read_text())):
+        out_root.mkdir(parents=True, exist_ok=True)
+        cmd = ["mpirun", "-n", str(ranks), str(exe), "-options_file",
+               str(ROOT / "cases" / f"cavity_single_re{re_}.opts"), "-dx", f"{dx:g}", "-t_end", f"{t_end:g}",
+               "-output_dir", str(out), "-monitor_interval", "500"] + extra
+        env = dict(os.environ)
+        if os.geteuid() == 0:
+            env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        print("running:", " ".join(cmd), flush=True)
+        with open(log, "w") as f:
+            subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, check=False)
+    return out, log.read_text()
+
+
+def summarise(re_, dx, out, log):
+    """Errors of the final snapshot plus run statistics from the log."""
+    done = FINISHED.search(log)
+    row = {"re": re_, "dx": dx, "finished": bool(done)}
+    if done:
+        row.update(steps=int(done.group(2)), t=float(done.group(3)), wall=float(done.group(4)))
+    its = [int(m.group(2)) for m in (STEP.match(line) for line in log.splitlines()) if m]
+    row["ppe_its"] = sum(its) / len(its) if its else float("nan")
+    xmf = out / "gfdmix.xmf"
+    entries = xdmf_reader.read_series(xmf)
+    record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(entries)), re_)
+    row["t_compared"] = record["time"]
+    for name, ref in record["references"].items():
+        short = "Ghia" if name.startswith("ghia") else "Botella"
+        row[short] = {line: (v["max"], v["rms"]) for line, v in ref["lines"].items()}
+    return row
+
+
+def write_table(rows, path, command, ranks):
+    lines = ["# Single-phase cavity: errors against the references", "",
+             f"Regenerate: `{command}` ({ranks} ranks). Machine: {platform.node()}, {os.cpu_count()} cores, "
+             f"{platform.platform()}.", "",
+             "Errors are max |u - u_ref| / range(u_ref) over the reference points of each centre line (RMS in "
+             "brackets), from a quadratic MLS reconstruction (tools/cavity_centerlines.py).", "",
+             "| Re | dx | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        def cell(ref, line):
+            if ref not in r:
+                return "-"
+            mx, rms = r[ref][line]
+            return f"{100 * mx:.2f} % ({100 * rms:.2f} %)"
+        status = "" if r["finished"] else " (stopped)"
+        lines.append(f"| {r['re']} | {r['dx']:g} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
+                     f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
+                     f"{cell('Botella', 'u')} | {cell('Botella', 'v')} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def plot(rows, png_dx, png_wall):
+    for png, key, label in ((png_dx, "dx", "particle spacing dx"), (png_wall, "wall", "wall time [s]")):
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for re_ in sorted({r["re"] for r in rows}):
+            for ref, marker in (("Ghia", "o"), ("Botella", "x")):
+                pts = [(r[key], 100 * max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows
+                       if r["re"] == re_ and ref in r and key in r]
+                if pts:
+                    pts.sort()
+                    ax.loglog(*zip(*pts), marker=marker, label=f"Re = {re_} vs {ref}")
+        ax.set_xlabel(label)
+        ax.set_ylabel("larger centre-line max error [% of range]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(png, dpi=120)
+        plt.close(fig)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--cases", default=DEFAULT_CASES, help="Re:dx:t_end, comma separated")
+    p.add_argument("--ranks", type=int, default=2)
+    p.add_argument("--out", type=Path, default=ROOT / "output" / "study")
+    p.add_argument("--docs", type=Path, default=ROOT / "docs")
+    p.add_argument("--exe", type=Path, default=ROOT / "build" / "gfdmix", help="solver binary")
+    p.add_argument("--reuse", action="store_true", help="analyse finished runs again without re-running them")
+    p.add_argument("extra", nargs="*", help="further solver options, after --")
+    args = p.parse_args(argv)
+    rows = []
+    for re_, dx, t_end in parse_cases(args.cases):
+        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, args.extra, args.reuse)
+        rows.append(summarise(re_, dx, out, log))
+        print(rows[-1], flush=True)
+    command = "tools/cavity_study.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    write_table(rows, args.docs / "cavity_study.md", command.strip(), args.ranks)
+    plot(rows, args.docs / "cavity_error_vs_dx.png", args.docs / "cavity_error_vs_walltime.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
