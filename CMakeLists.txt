@@ -26,6 +26,7 @@ add_library(gfdmix_core
   src/physics/body_force.cpp
   src/physics/term_registry.cpp
   src/scenes/cavity.cpp
+  src/scenes/scene_registry.cpp
   src/solver/projection.cpp
   src/solver/time_step.cpp
   src/solver/shifting.cpp

@@ -11,8 +11,10 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   {
     gfdmix::Simulation<2> sim;
+    PetscBool help;
     PetscCall(sim.setUp(PETSC_COMM_WORLD));
-    PetscCall(sim.run());
+    PetscCall(PetscOptionsHasHelp(nullptr, &help));
+    if (!help) PetscCall(sim.run()); // -help lists the options of the case and stops
     PetscCall(sim.destroy());
   }
   PetscCall(PetscFinalize());

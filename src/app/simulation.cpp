@@ -350,7 +350,6 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(updateNeighbours());
   good_     = ps_;
   goodT_    = t_;
-  goodStep_ = stepCount_;
   PetscCall(BuildStencils(ps_, nl_, h_, &st_));
   PetscCall(checkStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities

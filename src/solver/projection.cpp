@@ -1,4 +1,4 @@
-// PPE assembly (bordered or pinned) and solve.
+// PPE assembly and solve, with the compatibility source or a pinned pressure.
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/solver/projection.hpp>
 #include <algorithm>
@@ -20,7 +20,7 @@ PetscErrorCode Projection<Dim>::setUp(MPI_Comm comm)
   PetscCall(PetscOptionsBool("-fallback", "Re-solve with GMRES (prefix ppe_fallback_) when the PPE KSP fails", "gfdmix", useFallback, &useFallback, nullptr));
   PetscCall(PetscOptionsEList("-constant", "How the singular pure-Neumann PPE is closed", "gfdmix", modes, 2, modes[mode], &mode, nullptr));
   PetscOptionsEnd();
-  bordered_ = mode == 0 ? PETSC_TRUE : PETSC_FALSE;
+  sourceMode_ = mode == 0 ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(KSPCreate(comm, &ksp_));
   PetscCall(PetscObjectSetName((PetscObject)ksp_, "ppe"));
   PetscCall(KSPSetOptionsPrefix(ksp_, "ppe_"));
@@ -221,7 +221,7 @@ PetscErrorCode Projection<Dim>::solve(const double *rhs, double *p, SolveStats *
   for (PetscInt i = 0; i < nLocal_; ++i) a[i] = warmStart_ ? p[i] : 0.0;
   PetscCall(VecRestoreArrayWrite(x_, &a));
   PetscCall(solveWith(b_, x_, stats));
-  if (bordered_ && stats->reason >= 0) {
+  if (sourceMode_ && stats->reason >= 0) {
     if (!warmStart_) PetscCall(VecZeroEntries(q_));
     PetscCall(solveWith(c_, q_, stats));
     // Row k of A p = b - lambda c: (A p1)_k - lambda (A q)_k = b_k - lambda c_k.

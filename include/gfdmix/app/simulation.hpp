@@ -86,7 +86,6 @@ private:
   std::vector<double>                   ustar_, uppe_, rhs_, work_;
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
-  PetscInt                              goodStep_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;
   StepReport                            report_;
 };

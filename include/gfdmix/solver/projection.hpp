@@ -41,7 +41,6 @@ public:
   KSP            ksp() const { return ksp_; }
   Mat            matrix() const { return A0_; } // the singular PPE matrix A (reference row not pinned)
   PetscBool      warmStart() const { return warmStart_; }
-  PetscBool      bordered() const { return bordered_; }
   // Whether particle i carries a Laplacian row (and so a right-hand side): fluid and wall
   // particles, and with -ppe_dummy_rows outer also the inner dummy layers (field wall_layer).
   bool laplacianRow(const ParticleSet<Dim> &ps, PetscInt i) const
@@ -61,7 +60,7 @@ private:
   Mat         A0_ = nullptr, A_ = nullptr; // singular PPE matrix, and with the reference row pinned
   Vec         b_ = nullptr, x_ = nullptr, c_ = nullptr, q_ = nullptr, r_ = nullptr;
   KSP         ksp_  = nullptr, fallback_ = nullptr;
-  PetscBool   warmStart_ = PETSC_TRUE, bordered_ = PETSC_TRUE, innerLaplacian_ = PETSC_TRUE;
+  PetscBool   warmStart_ = PETSC_TRUE, sourceMode_ = PETSC_TRUE, innerLaplacian_ = PETSC_TRUE;
   int         layerField_ = -1;
   PetscInt    outerLayer_ = 0;
   PetscInt    nLocal_ = -1, pinned_ = -1;

@@ -20,7 +20,7 @@ public:
   PetscErrorCode apply(ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, const std::vector<int> &fields, const std::vector<double> &dr) const;
 
 private:
-  PetscReal coeff_ = 0.04, cap_ = 0.2;
+  PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
 };
 
 } // namespace gfdmix
