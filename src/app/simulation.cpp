@@ -108,6 +108,7 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
   if (rebuilt_) {
     if (rebuilds_ > 0 && rebuilds_ % opt_.rebalanceInterval == 0) PetscCall(decomp_.balance(ps_));
     PetscCall(Migrate(decomp_, ps_));
+    PetscCall(checkParticleCount());
     PetscCall(halo_.build(decomp_, ps_, radius));
     PetscCall(BuildNeighborList(ps_, radius, &nl_));
     xBuilt_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
@@ -301,6 +302,20 @@ PetscErrorCode Simulation<Dim>::checkHealth(PetscReal)
   if (all[2] != PETSC_MAX_INT) PetscCall(fail(all[2], "a speed above -speed_limit times the reference speed (the scheme is blowing up)"));
   if (all[0] != PETSC_MAX_INT) PetscCall(fail(all[0], "a non-finite velocity, pressure or position"));
   if (all[1] != PETSC_MAX_INT) PetscCall(fail(all[1], "a fluid particle leaving the fluid region (through a wall)"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The global number of particles of each kind is checked after every migration, not assumed.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::checkParticleCount()
+{
+  PetscInt counts[3];
+  PetscFunctionBeginUser;
+  PetscCall(countParticles(counts));
+  if (initialCount_[0] < 0) std::copy(counts, counts + 3, initialCount_);
+  for (int k = 0; k < 3; ++k)
+    PetscCheck(counts[k] == initialCount_[k], comm_, PETSC_ERR_PLIB, "Particle count of kind %d changed from %" PetscInt_FMT " to %" PetscInt_FMT " at step %" PetscInt_FMT,
+               k, initialCount_[k], counts[k], stepCount_);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

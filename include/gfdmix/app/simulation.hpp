@@ -56,6 +56,7 @@ private:
   PetscErrorCode diagnose(PetscReal dt);
   PetscErrorCode checkHealth(PetscReal dt);
   PetscErrorCode checkStencils();
+  PetscErrorCode checkParticleCount();
   PetscErrorCode writeOutput();
   PetscErrorCode monitor(bool force);
   PetscErrorCode fail(PetscInt gid, const char *what);
@@ -79,7 +80,7 @@ private:
   XdmfSeries                            xdmf_;
   int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1;
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
-  PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0;
+  PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
