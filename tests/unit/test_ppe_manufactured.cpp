@@ -21,7 +21,7 @@ struct PpeCase {
   Projection<2>     ppe;
   std::vector<PetscInt> rows;
 
-  PetscErrorCode setUp(double dx)
+  PetscErrorCode setUp(double dx, const char *variant = "")
   {
     int rank, size;
     PetscFunctionBeginUser;
@@ -31,7 +31,7 @@ struct PpeCase {
     PetscCall(PetscSNPrintf(opts, sizeof(opts), "-dx %g -ppe_ksp_rtol 1e-12 -ppe_warm_start 0", dx));
     PetscCall(PetscOptionsClear(nullptr));
     PetscCall(PetscOptionsInsertString(nullptr, opts));
-    if (getenv("GFDMIX_PPE_TEST_OPTIONS")) PetscCall(PetscOptionsInsertString(nullptr, getenv("GFDMIX_PPE_TEST_OPTIONS"))); // a variant
+    PetscCall(PetscOptionsInsertString(nullptr, variant));
     PetscCall(scene.setFromOptions(PETSC_COMM_WORLD));
     PetscCall(scene.registerFields(ps));
     PetscCall(scene.createParticles(ps, rank, size));
@@ -114,9 +114,7 @@ void CheckAnalyticConvergence(const char *variant, double minOrder)
   std::vector<double> errs;
   for (double dx : {0.1, 0.05, 0.025}) {
     PpeCase c;
-    setenv("GFDMIX_PPE_TEST_OPTIONS", variant, 1);
-    ASSERT_EQ(c.setUp(dx), 0);
-    unsetenv("GFDMIX_PPE_TEST_OPTIONS");
+    ASSERT_EQ(c.setUp(dx, variant), 0);
     const PetscInt      n = c.ps.numOwned();
     const int           nrm = c.ps.fieldIndex("normal");
     std::vector<double> rhs(n), p(n, 0.0), exact(n);
