@@ -23,6 +23,7 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   PetscOptionsBegin(comm, nullptr, "Lid-driven cavity (unit square, lid speed 1)", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-re", "Reynolds number U L / nu", &re_, 0, Bound::Open, 1e6, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-dx", "Initial particle spacing [m] (1/dx must be an integer)", &dx_, 1e-4, Bound::Closed, 0.25, Bound::Closed, nullptr));
+  PetscCall(PetscOptionsBool("-lid_corners_moving", "The lid's two end points and the corner dummy blocks above y = 1 move with the lid", "gfdmix", movingCorners_, &movingCorners_, nullptr));
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
   PetscOptionsEnd();
@@ -84,8 +85,9 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
       const Point<2> x(i * dx_, j * dx_);
       if (mine(gid)) {
         const PetscInt p = ps.addOwned(x, gid, onWall ? Kind::Wall : Kind::Dummy);
-        // The lid and the dummies above it move; the corners of the lid belong to the side walls.
-        const bool lid               = j >= n_ && i > 0 && i < n_;
+        // The lid and the dummies above it move; the lid's end points and the corner blocks above
+        // y = 1 belong to the side walls unless -lid_corners moving.
+        const bool lid               = j >= n_ && (movingCorners_ || (i > 0 && i < n_));
         ps.data(vel_)[2 * p]         = lid ? 1.0 : 0.0;
         ps.data(vel_)[2 * p + 1]     = 0.0;
         Point<2> nrm(i < 0 ? -1.0 : (i > n_ ? 1.0 : 0.0), j < 0 ? -1.0 : (j > n_ ? 1.0 : 0.0));

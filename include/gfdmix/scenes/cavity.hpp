@@ -31,6 +31,7 @@ public:
 
 private:
   PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;
+  PetscBool movingCorners_ = PETSC_FALSE;
   PetscInt  n_ = 20, layers_ = 2, pinned_ = -1;
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1;
 };
