@@ -42,3 +42,11 @@ set_tests_properties(ppe_fallback_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS
 add_test(NAME blowup_diagnosed
          COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re1000.opts -dt 0.2 -t_end 50 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/blowup 2>&1); rc=$?; echo \"$out\" | grep -E 'Run stopped|PPE solve failed' | head -3; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'Run stopped at step' && test -s ${CMAKE_CURRENT_BINARY_DIR}/blowup/gfdmix.xmf")
 set_tests_properties(blowup_diagnosed PROPERTIES TIMEOUT 120 LABELS "cases;np1" ENVIRONMENT "${GFDMIX_TEST_ENV}")
+
+# Algebraic multigrid from the command line, on 2 ranks over enough steps that migration changes the
+# local sizes (GAMG keeps sized coarse levels: the solver must be rebuilt then).
+add_test(NAME ppe_gamg_np2
+         COMMAND ${GFDMIX_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 ${GFDMIX_MPI_FLAGS} $<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re100.opts
+                 -dx 0.025 -max_steps 100 -monitor_interval 100 -ppe_pc_type gamg -output_dir ${CMAKE_CURRENT_BINARY_DIR}/ppe_gamg)
+set_tests_properties(ppe_gamg_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS "cases;np2" ENVIRONMENT "${GFDMIX_TEST_ENV}"
+                     FAIL_REGULAR_EXPRESSION "ERROR" PASS_REGULAR_EXPRESSION "Run finished: max_steps reached")

@@ -21,11 +21,24 @@ PetscErrorCode Projection<Dim>::setUp(MPI_Comm comm)
   PetscCall(PetscOptionsEList("-constant", "How the singular pure-Neumann PPE is closed", "gfdmix", modes, 2, modes[mode], &mode, nullptr));
   PetscOptionsEnd();
   sourceMode_ = mode == 0 ? PETSC_TRUE : PETSC_FALSE;
-  PetscCall(KSPCreate(comm, &ksp_));
+  useFallback_ = useFallback;
+  PetscCall(createSolvers());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Creates the KSP (and its fallback) from the options. Called again when migration changes the
+// local size: some preconditioners (GAMG) keep sized coarse levels that a KSPReset does not clear.
+template <int Dim>
+PetscErrorCode Projection<Dim>::createSolvers()
+{
+  PC pc;
+  PetscFunctionBeginUser;
+  PetscCall(KSPDestroy(&ksp_));
+  PetscCall(KSPDestroy(&fallback_));
+  PetscCall(KSPCreate(comm_, &ksp_));
   PetscCall(PetscObjectSetName((PetscObject)ksp_, "ppe"));
   PetscCall(KSPSetOptionsPrefix(ksp_, "ppe_"));
   PetscCall(KSPSetType(ksp_, KSPBCGS));
-  PC pc;
   PetscCall(KSPGetPC(ksp_, &pc));
   PetscCall(PCSetType(pc, PCJACOBI));
   PetscCall(KSPSetTolerances(ksp_, 1e-8, 1e-50, PETSC_DEFAULT, 10000));
@@ -35,8 +48,8 @@ PetscErrorCode Projection<Dim>::setUp(MPI_Comm comm)
   PetscCall(PetscObjectTypeCompare((PetscObject)ksp_, KSPPREONLY, &preonly));
   if (preonly) warmStart_ = PETSC_FALSE;
   PetscCall(KSPSetInitialGuessNonzero(ksp_, warmStart_));
-  if (useFallback) {
-    PetscCall(KSPCreate(comm, &fallback_));
+  if (useFallback_) {
+    PetscCall(KSPCreate(comm_, &fallback_));
     PetscCall(PetscObjectSetName((PetscObject)fallback_, "ppe_fallback"));
     PetscCall(KSPSetOptionsPrefix(fallback_, "ppe_fallback_"));
     PetscCall(KSPSetType(fallback_, KSPGMRES));
@@ -101,10 +114,7 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();
-  if (A0_ && nLocal_ != ps.numOwned()) { // migration changed the local size
-    PetscCall(KSPReset(ksp_));
-    if (fallback_) PetscCall(KSPReset(fallback_));
-  }
+  if (A0_ && nLocal_ != ps.numOwned()) PetscCall(createSolvers()); // migration changed the local size
   if (fresh) PetscCall(createMatrix(ps, st));
   const NeighborList      &nl = *st.nl;
   std::vector<PetscInt>    cols;

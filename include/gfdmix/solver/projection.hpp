@@ -54,13 +54,14 @@ public:
 private:
   PetscErrorCode createMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st);
   PetscErrorCode solveWith(Vec rhs, Vec x, SolveStats *stats);
+  PetscErrorCode createSolvers();
   PetscErrorCode pinnedRow(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, PetscInt pinnedGid, PetscInt *row) const;
   MPI_Comm    comm_ = MPI_COMM_NULL;
   PetscMPIInt rank_ = 0;
   Mat         A0_ = nullptr, A_ = nullptr; // singular PPE matrix, and with the reference row pinned
   Vec         b_ = nullptr, x_ = nullptr, c_ = nullptr, q_ = nullptr, r_ = nullptr;
   KSP         ksp_  = nullptr, fallback_ = nullptr;
-  PetscBool   warmStart_ = PETSC_TRUE, sourceMode_ = PETSC_TRUE, innerLaplacian_ = PETSC_TRUE;
+  PetscBool   useFallback_ = PETSC_TRUE, warmStart_ = PETSC_TRUE, sourceMode_ = PETSC_TRUE, innerLaplacian_ = PETSC_TRUE;
   int         layerField_ = -1;
   PetscInt    outerLayer_ = 0;
   PetscInt    nLocal_ = -1, pinned_ = -1;
