@@ -112,18 +112,14 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
     PetscCall(halo_.build(decomp_, ps_, radius));
     PetscCall(BuildNeighborList(ps_, radius, &nl_));
     xBuilt_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
-    PetscInt rstart = 0, n = ps_.numOwned();
-    PetscCallMPI(MPI_Exscan(&n, &rstart, 1, MPIU_INT, MPI_SUM, comm_));
-    if (rank_ == 0) rstart = 0;
-    rowIndex_.resize(ps_.numTotal());
-    for (PetscInt i = 0; i < n; ++i) rowIndex_[i] = rstart + i;
-    PetscCall(halo_.refreshInts(rowIndex_.data()));
+    PetscCall(halo_.globalIndices(comm_, &rowIndex_));
     ++rebuilds_;
   } else {
     PetscCall(halo_.refreshPositions(ps_));
-    std::vector<int> all(ps_.numFields());
-    for (int f = 0; f < ps_.numFields(); ++f) all[f] = f;
-    PetscCall(halo_.refresh(ps_, all));
+    std::vector<int> changing;
+    for (int f = 0; f < ps_.numFields(); ++f)
+      if (!ps_.field(f).constant) changing.push_back(f);
+    PetscCall(halo_.refresh(ps_, changing));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -113,6 +113,21 @@ PetscErrorCode Halo<Dim>::refreshPositions(ParticleSet<Dim> &ps)
 }
 
 template <int Dim>
+PetscErrorCode Halo<Dim>::globalIndices(MPI_Comm comm, std::vector<PetscInt> *index)
+{
+  PetscMPIInt rank;
+  PetscInt    start = 0;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Exscan(&nOwned_, &start, 1, MPIU_INT, MPI_SUM, comm));
+  if (rank == 0) start = 0; // MPI_Exscan leaves rank 0's result undefined
+  index->resize(nOwned_ + nGhost_);
+  for (PetscInt i = 0; i < nOwned_; ++i) (*index)[i] = start + i;
+  PetscCall(refreshInts(index->data()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
 PetscErrorCode Halo<Dim>::destroy()
 {
   PetscFunctionBeginUser;

@@ -58,6 +58,7 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
   PetscCall(ps.registerField("pressure", 1, true, &p_));
   PetscCall(ps.registerField("normal", 2, false, &normal_));
   PetscCall(ps.registerField("wall_layer", 1, false, &layer_));
+  ps.field(normal_).constant = ps.field(layer_).constant = true;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -25,6 +25,7 @@ PetscErrorCode WallMirror<Dim>::registerFields(ParticleSet<Dim> &ps)
 {
   PetscFunctionBeginUser;
   PetscCall(ps.registerField("wall_velocity", Dim, false, &wallVel_));
+  ps.field(wallVel_).constant = true;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

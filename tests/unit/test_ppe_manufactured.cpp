@@ -44,12 +44,7 @@ struct PpeCase {
     PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st));
     PetscCall(ppe.setUp(PETSC_COMM_WORLD));
     ppe.setWallLayers(ps.fieldIndex("wall_layer"), scene.wallLayers());
-    PetscInt rstart = 0, n = ps.numOwned();
-    PetscCallMPI(MPI_Exscan(&n, &rstart, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD));
-    if (rank == 0) rstart = 0;
-    rows.resize(ps.numTotal());
-    for (PetscInt i = 0; i < n; ++i) rows[i] = rstart + i;
-    PetscCall(halo.refreshInts(rows.data()));
+    PetscCall(halo.globalIndices(PETSC_COMM_WORLD, &rows));
     GfdOperators<2> op(ps, st);
     PetscCall(ppe.assemble(ps, st, op, rows, ps.fieldIndex("normal"), nullptr, scene.pinnedParticle(), true));
     PetscFunctionReturn(PETSC_SUCCESS);

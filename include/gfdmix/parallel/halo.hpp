@@ -19,6 +19,9 @@ public:
   PetscErrorCode refreshReals(double *data, int ncomp);
   PetscErrorCode refreshInts(PetscInt *data);
   PetscErrorCode refreshPositions(ParticleSet<Dim> &ps);
+  // Contiguous global numbering: owned particle i of this rank gets (rank offset + i), and every
+  // ghost its owner's number (the rows of a distributed operator). Collective.
+  PetscErrorCode globalIndices(MPI_Comm comm, std::vector<PetscInt> *index);
   PetscErrorCode destroy();
 
   PetscInt numGhost() const { return nGhost_; }

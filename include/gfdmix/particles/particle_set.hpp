@@ -12,6 +12,7 @@ struct Field {
   std::string name;
   int ncomp = 1;
   bool output = true;      // written to snapshots
+  bool constant = false;   // never changes after creation: ghosts keep the copy made at halo build
   std::vector<double> v;   // (nOwned + nGhost) * ncomp values, particle-major
 };
 
