@@ -136,12 +136,12 @@ PetscErrorCode Simulation<Dim>::predict(PetscReal dt)
   const PetscInt    n = ps_.numOwned();
   GfdOperators<Dim> op(ps_, st_);
   TermContext<Dim>  ctx{ps_, op, t_, dt};
-  std::vector<double> acc(static_cast<size_t>(n) * Dim, 0.0);
-  for (auto &term : terms_) PetscCall(term->addAcceleration(ctx, ps_.data(vel_), acc.data()));
+  acc_.assign(static_cast<size_t>(n) * Dim, 0.0);
+  for (auto &term : terms_) PetscCall(term->addAcceleration(ctx, ps_.data(vel_), acc_.data()));
   ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps_.kind[i]))
-      for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] += dt * acc[i * Dim + d];
+      for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] += dt * acc_[i * Dim + d];
   PetscCall(halo_.refreshReals(ustar_.data(), Dim));
   PetscCall(PetscLogEventEnd(ev->predictor, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -33,17 +33,17 @@ PetscErrorCode Halo<Dim>::build(const Decomposition<Dim> &decomp, ParticleSet<Di
   nOwned_ = ps.numOwned();
   nGhost_ = static_cast<PetscInt>(recv.size() / (rec + 1));
   ps.resize(nOwned_, nGhost_);
-  owner_.resize(nGhost_);
+  std::vector<PetscSFNode> owner(nGhost_); // (rank, local index) of each ghost's owner
   PetscInt g = 0;
   for (int r = 0; r < decomp.size(); ++r)
     for (int k = 0; k < recvCount[r] / (rec + 1); ++k, ++g) {
       const double *p = &recv[static_cast<size_t>(g) * (rec + 1)];
       ps.unpack(nOwned_ + g, p);
-      owner_[g].rank  = r;
-      owner_[g].index = static_cast<PetscInt>(p[rec]);
+      owner[g].rank  = r;
+      owner[g].index = static_cast<PetscInt>(p[rec]);
     }
   PetscCall(PetscSFCreate(decomp.comm(), &sf_));
-  PetscCall(PetscSFSetGraph(sf_, nOwned_, nGhost_, nullptr, PETSC_COPY_VALUES, owner_.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetGraph(sf_, nOwned_, nGhost_, nullptr, PETSC_COPY_VALUES, owner.data(), PETSC_COPY_VALUES));
   PetscCall(PetscSFSetUp(sf_));
   PetscCall(PetscLogEventEnd(ev->halo, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

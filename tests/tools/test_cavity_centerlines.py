@@ -41,11 +41,11 @@ QUADRATIC_TOL = 1e-10
 QUADRATIC = {"u": (0.2, -0.7, 0.4, 1.3, -0.9, 2.1), "v": (-0.1, 0.5, -0.8, -1.7, 1.1, 0.6)}
 
 
-def cavity_cloud(seed=7):
-    """Jittered (+-20 % dx) fluid lattice, wall particles on the boundary, two dummy layers outside."""
+def _cloud(g, seed):
+    """Fluid particles on the lattice g x g jittered by +-20 % dx, wall particles on the boundary lines at
+    k dx (kind 1), two dummy layers outside (kind 2)."""
     rng = np.random.default_rng(seed)
     n = round(1 / DX)
-    g = np.arange(1, n) * DX
     fluid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
     fluid += rng.uniform(-0.2 * DX, 0.2 * DX, fluid.shape)
     s = np.arange(n) * DX
@@ -57,25 +57,17 @@ def cavity_cloud(seed=7):
     pos = np.concatenate([fluid, wall, dummy])
     kind = np.repeat([0, 1, 2], [len(fluid), len(wall), len(dummy)]).astype(np.int32)
     return np.column_stack([pos, np.zeros(len(pos))]), kind
+
+
+def cavity_cloud(seed=7):
+    """Jittered (+-20 % dx) fluid lattice at i dx, wall particles on the boundary, two dummy layers outside."""
+    return _cloud(np.arange(1, round(1 / DX)) * DX, seed)
 
 
 def staggered_cloud(seed=11):
     """The solver's layout: fluid at ((i + 1/2) dx, (j + 1/2) dx) jittered by +-20 % dx, wall particles on
     the four boundary lines at k dx (kind 1), two dummy layers outside (kind 2)."""
-    rng = np.random.default_rng(seed)
-    n = round(1 / DX)
-    g = (np.arange(n) + 0.5) * DX
-    fluid = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    fluid += rng.uniform(-0.2 * DX, 0.2 * DX, fluid.shape)
-    s = np.arange(n) * DX
-    wall = np.concatenate([np.column_stack([s, 0 * s]), np.column_stack([1 + 0 * s, s]),
-                           np.column_stack([1 - s, 1 + 0 * s]), np.column_stack([0 * s, 1 - s])])
-    e = np.arange(-2, n + 3) * DX
-    ring = np.stack(np.meshgrid(e, e), axis=-1).reshape(-1, 2)
-    dummy = ring[(ring.min(axis=1) < -1e-9) | (ring.max(axis=1) > 1 + 1e-9)]
-    pos = np.concatenate([fluid, wall, dummy])
-    kind = np.repeat([0, 1, 2], [len(fluid), len(wall), len(dummy)]).astype(np.int32)
-    return np.column_stack([pos, np.zeros(len(pos))]), kind
+    return _cloud((np.arange(round(1 / DX)) + 0.5) * DX, seed)
 
 
 def quadratic(c, x, y):

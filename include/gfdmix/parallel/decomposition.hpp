@@ -20,7 +20,6 @@ public:
   int rankOf(const Point<Dim> &x) const { return cellRank_[cellOf(x)]; }
   // Other ranks owning a cell within `radius` of x (radius <= cell width).
   void ranksNear(const Point<Dim> &x, PetscReal radius, std::vector<int> &ranks) const;
-  bool inBox(const Point<Dim> &x) const { return box_.contains(x); }
 
   MPI_Comm comm() const { return comm_; }
   int rank() const { return rank_; }

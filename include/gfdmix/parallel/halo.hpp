@@ -25,14 +25,11 @@ public:
   PetscErrorCode destroy();
 
   PetscInt numGhost() const { return nGhost_; }
-  // Owner of ghost g (0-based among ghosts).
-  int ownerRank(PetscInt g) const { return static_cast<int>(owner_[g].rank); }
 
 private:
   PetscErrorCode unitType(int ncomp, MPI_Datatype *type);
   PetscSF                 sf_ = nullptr;
   PetscInt                nOwned_ = 0, nGhost_ = 0;
-  std::vector<PetscSFNode> owner_;
   std::map<int, MPI_Datatype> types_;
 };
 
