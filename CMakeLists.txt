@@ -23,6 +23,7 @@ add_library(gfdmix_core
   src/io/snapshot_writer.cpp
   src/io/xdmf_series.cpp
   src/physics/viscosity.cpp
+  src/physics/convection.cpp
   src/physics/body_force.cpp
   src/physics/term_registry.cpp
   src/scenes/cavity.cpp

@@ -31,6 +31,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-wall_gap", "Closest approach of a fluid particle to a wall, in units of dx", &opt_.wallGap, 0, Bound::Closed, 0.5, Bound::Open, nullptr));
   PetscCall(GfdOptionsRangeReal("-speed_limit", "Stop when a particle is faster than this many reference speeds", &opt_.speedLimit, 1, Bound::Open, 1e6, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-steady_tol", "Stop when |dKE/dt|/KE over the last second falls below this (0: never)", &opt_.steadyTol, 0, Bound::Closed, 1, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeInt("-gfd_order", "Consistency order of the GFD operators: 1 (the paper's renormalised eqs. 9-13) or 2 (least-squares quadratic fit)", &opt_.gfdOrder, 1, 2, nullptr));
+  PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
   PetscOptionsEnd();
 
   PetscCall(CreateScene<Dim>(opt_.scene, &scene_));
@@ -45,7 +47,9 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   normal_ = ps_.fieldIndex("normal");
   PetscCall(ps_.registerField("divergence", 1, true, &div_)); // after projection: a user's first check
   PetscCheck(vel_ >= 0 && p_ >= 0, comm, PETSC_ERR_PLIB, "Scene %s must register 'velocity' and 'pressure'", scene_->name());
-  for (const auto &name : scene_->termNames()) {
+  std::vector<std::string> termNames = scene_->termNames();
+  if (opt_.eulerian) termNames.push_back("convection");
+  for (const auto &name : termNames) {
     std::unique_ptr<Term<Dim>> term;
     PetscCall(CreateTerm<Dim>(name, scene_->termParameters(), &term));
     PetscCall(term->registerFields(ps_));
@@ -361,7 +365,7 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(updateNeighbours());
   good_     = ps_;
   goodT_    = t_;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_));
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder)));
   PetscCall(checkStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
@@ -371,7 +375,7 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(predict(dt));
   PetscCall(project(dt));
   PetscCall(diagnose(dt));
-  PetscCall(advectAndShift(dt));
+  if (!opt_.eulerian) PetscCall(advectAndShift(dt));
   t_ += dt;
   ++stepCount_;
   report_.step    = stepCount_;

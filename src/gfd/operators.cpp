@@ -15,7 +15,7 @@ void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector
   g.resize(nl.rowSize(i));
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
-    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]));
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? st_.g2[k] : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
   }
 }
 
@@ -28,7 +28,7 @@ void GfdOperators<Dim>::laplacianRow(PetscInt i, const double *gamma, std::vecto
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
     const double   fac    = 1 - (ps_.x[i] - ps_.x[j]).dot(st_.o[i]);
-    c[k - nl.offset[i]] = scale * HarmonicMean(gamma, i, j) * st_.w[k] * fac;
+    c[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? st_.c2[k] : scale * st_.w[k] * fac);
   }
 }
 

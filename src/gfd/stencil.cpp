@@ -6,8 +6,52 @@
 
 namespace gfdmix {
 
+// Second-order fit at particle i: f_j - f_i = sum_m a_m P_m((x_j - x_i)/h) with P the Dim linear
+// and Dim(Dim+1)/2 quadratic monomials, weighted by W_ij. Gradient and Laplacian coefficients per
+// neighbour follow from the normal equations.
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st)
+static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, PetscReal h, Stencils<Dim> *st)
+{
+  constexpr int NB = Dim + Dim * (Dim + 1) / 2;
+  using Vec        = Eigen::Matrix<double, NB, 1>;
+  Eigen::Matrix<double, NB, NB> M = Eigen::Matrix<double, NB, NB>::Zero();
+  auto basis = [&](const Point<Dim> &s) {
+    Vec P;
+    int m = Dim;
+    for (int a = 0; a < Dim; ++a) P[a] = s[a];
+    for (int a = 0; a < Dim; ++a)
+      for (int b = a; b < Dim; ++b) P[m++] = s[a] * s[b];
+    return P;
+  };
+  PetscFunctionBeginUser;
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const Vec P = basis((ps.x[nl.index[k]] - ps.x[i]) / h);
+    M += st->w[k] * P * P.transpose();
+  }
+  Eigen::LDLT<Eigen::Matrix<double, NB, NB>> ldlt(M);
+  const auto      D   = ldlt.vectorD();
+  const PetscReal rel = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
+  PetscCheck(ldlt.info() == Eigen::Success && rel > 1e-10, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
+             "Singular second-order GFD fit (-gfd_order 2) at particle gid %" PetscInt_FMT " (kind %d) with %" PetscInt_FMT
+             " neighbours: relative pivot %g; it needs neighbours that span a quadratic within 3h (use -gfd_order 1)",
+             ps.gid[i], ps.kind[i], nl.rowSize(i), (double)rel);
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const Vec a = ldlt.solve(st->w[k] * basis((ps.x[nl.index[k]] - ps.x[i]) / h));
+    Point<Dim> g;
+    double     lap = 0;
+    int        m   = Dim;
+    for (int d = 0; d < Dim; ++d) g[d] = -a[d] / h; // sign: the operators use (f_i - f_j)
+    for (int d = 0; d < Dim; ++d)
+      for (int b = d; b < Dim; ++b, ++m)
+        if (b == d) lap += 2 * a[m] / (h * h);
+    st->g2[k] = g;
+    st->c2[k] = lap;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order)
 {
   const LogEvents *ev;
   PetscFunctionBeginUser;
@@ -20,6 +64,9 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   st->B.resize(n);
   st->o.resize(n);
   st->L.resize(n);
+  st->order = order;
+  st->g2.resize(order == 2 ? nl.index.size() : 0);
+  st->c2.resize(order == 2 ? nl.index.size() : 0);
   for (PetscInt i = 0; i < n; ++i) {
     Tensor<Dim> M   = Tensor<Dim>::Zero();
     Point<Dim>  sum = Point<Dim>::Zero();
@@ -48,12 +95,13 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
     // the Laplacian does not exist there. Mark it; any use of it is then loud (NaN, or an error
     // from the caller that requires it).
     st->L[i] = Linv > 1e-12 * M.trace() * h * h ? 1.0 / Linv : std::numeric_limits<PetscReal>::quiet_NaN();
+    if (order == 2) PetscCall(QuadraticRow(ps, nl, i, h, st));
   }
   PetscCall(PetscLogEventEnd(ev->stencils, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *);
-template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *);
+template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *, int);
+template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *, int);
 
 } // namespace gfdmix

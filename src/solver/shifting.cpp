@@ -12,37 +12,67 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "shift_", "Particle shifting (Xu et al. 2009)", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-coeff", "Shifting coefficient C (0 disables shifting)", &coeff_, 0, Bound::Closed, 1, Bound::Closed, nullptr));
+  PetscCall(PetscOptionsBool("-mirror", "Walls act on the shift through mirror images of the fluid particles (not through wall and dummy particles)", "gfdmix", mirror_, &mirror_, nullptr));
   PetscCall(GfdOptionsRangeReal("-cap", "Largest shift per step in units of h", &cap_, 0, Bound::Open, 1, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The neighbours that act on particle i's shift: every neighbour, or (with -shift_mirror) the fluid
+// neighbours and their mirror images across the walls i is near, itself included. A fluid particle
+// and its neighbour lie on the same side of a wall, so a mirror image is never closer than the
+// neighbour itself: the neighbour list holds every image within the support.
+template <int Dim>
+void Shifting<Dim>::actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support,
+                             std::vector<Point<Dim>> &r) const
+{
+  r.clear();
+  auto add = [&](const Point<Dim> &xj) {
+    const Point<Dim> d = ps.x[i] - xj;
+    const double     n = d.norm();
+    if (n < support && n > 0) r.push_back(d);
+  };
+  if (!mirror_) {
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) add(ps.x[nl.index[k]]);
+    return;
+  }
+  Point<Dim> face;
+  int        near = 0;
+  for (int d = 0; d < Dim; ++d) {
+    const double lo = ps.x[i][d] - fluid.lo[d], hi = fluid.hi[d] - ps.x[i][d];
+    face[d] = lo < hi ? fluid.lo[d] : fluid.hi[d];
+    if (std::min(lo, hi) < 0.5 * support) near |= 1 << d;
+  }
+  auto reflect = [&](Point<Dim> x, int mask) {
+    for (int d = 0; d < Dim; ++d)
+      if (mask & (1 << d)) x[d] = 2 * face[d] - x[d];
+    return x;
+  };
+  for (int mask = 0; mask < (1 << Dim); ++mask) {
+    if ((mask & near) != mask) continue;
+    if (mask) add(reflect(ps.x[i], mask));
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
+      if (isFluid(ps.kind[nl.index[k]])) add(reflect(ps.x[nl.index[k]], mask));
+  }
 }
 
 template <int Dim>
 void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
                             std::vector<double> &dr) const
 {
-  const NeighborList &nl      = *st.nl;
-  const double        support = kKernelSupport * st.h, capLen = cap_ * st.h;
+  const NeighborList     &nl      = *st.nl;
+  const double            support = kKernelSupport * st.h, capLen = cap_ * st.h;
+  std::vector<Point<Dim>> r;
   dr.assign(static_cast<size_t>(ps.numOwned()) * Dim, 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (!isFluid(ps.kind[i])) continue;
+    actingOn(ps, nl, i, fluid, support, r);
+    if (r.empty()) continue;
     double rbar = 0;
-    int    cnt  = 0;
-    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-      const double r = (ps.x[i] - ps.x[nl.index[k]]).norm();
-      if (r < support) {
-        rbar += r;
-        ++cnt;
-      }
-    }
-    if (!cnt) continue;
-    rbar /= cnt;
+    for (const auto &d : r) rbar += d.norm();
+    rbar /= r.size();
     Point<Dim> s = Point<Dim>::Zero();
-    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-      const Point<Dim> r  = ps.x[i] - ps.x[nl.index[k]];
-      const double     rn = r.norm();
-      if (rn < support && rn > 0) s += (rbar * rbar / (rn * rn)) * (r / rn);
-    }
+    for (const auto &d : r) s += (rbar * rbar / d.squaredNorm()) * d.normalized();
     s *= coeff_ * umax * dt;
     if (s.norm() > capLen) s *= capLen / s.norm();
     // Never through a wall: clip the shift so the particle stays `margin` inside the fluid box.

@@ -17,7 +17,8 @@ struct RunOptions {
   char      scene[64]     = "cavity";
   char      outputDir[PETSC_MAX_PATH_LEN] = "output";
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
-  PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100;
+  PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1;
+  PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
 };
 
 // Diagnostics of one step, for the progress line and the tests.

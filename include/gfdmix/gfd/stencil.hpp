@@ -13,12 +13,19 @@ struct Stencils {
   std::vector<Tensor<Dim>> B;  // per owned particle
   std::vector<Point<Dim>>  o;
   std::vector<PetscReal>   L;   // NaN where eq. 13 is not positive (one-sided stencils)
+  // order 2: weighted least-squares fit of a full quadratic about each particle (the GFD method of
+  // Benito et al.), consistent to second order on disordered clouds. Per neighbour entry: gradient
+  // coefficients g (grad f_i = sum g_k (f_i - f_j)) and Laplacian coefficients c
+  // (lap f_i = sum c_k (f_j - f_i)).
+  int                      order = 1;
+  std::vector<Point<Dim>>  g2;
+  std::vector<PetscReal>   c2;
   bool hasLaplacian(PetscInt i) const { return L[i] == L[i]; }
 };
 
 // Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
-// than Dim+1 non-collinear neighbours) is an error naming it. Positions of ghosts must be current.
+// than Dim+1 non-collinear neighbours; for order 2, a singular quadratic fit) is an error naming it. Positions of ghosts must be current.
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st);
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1);
 
 } // namespace gfdmix

@@ -20,6 +20,8 @@ public:
   PetscErrorCode apply(ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, const std::vector<int> &fields, const std::vector<double> &dr) const;
 
 private:
+  void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
+  PetscBool mirror_ = PETSC_FALSE;
   PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
 };
 
