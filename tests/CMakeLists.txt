@@ -31,6 +31,7 @@ gfdmix_add_test(NAME particle_set SOURCES unit/test_particle_set.cpp RANKS 1 LAB
 gfdmix_add_test(NAME decomposition SOURCES unit/test_decomposition.cpp RANKS 1 2 3 LABELS parallel)
 gfdmix_add_test(NAME neighbor_list SOURCES unit/test_neighbor_list.cpp RANKS 1 2 LABELS unit)
 gfdmix_add_test(NAME gfd_operators SOURCES unit/test_gfd_operators.cpp RANKS 1 2 LABELS numerics)
+gfdmix_add_test(NAME shifting SOURCES unit/test_shifting.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
 gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 600)
 gfdmix_add_test(NAME cavity_run SOURCES unit/test_cavity_run.cpp RANKS 1 2 LABELS cases TIMEOUT 300)

@@ -70,10 +70,24 @@ def summarise(re_, dx, out, log):
     entries = xdmf_reader.read_series(xmf)
     record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(entries)), re_)
     row["t_compared"] = record["time"]
+    # The flow at Re = 1000 still fluctuates: the spread of the headline error over the snapshots of
+    # the last quarter of the run says how much one snapshot can be trusted.
+    recent = [e for e in entries if e.time >= 0.75 * entries[-1].time]
+    main = "botella" if re_ == 1000 else "ghia"
+    spread = []
+    for e in recent:
+        rec = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, e), re_)
+        spread.append(max(ref["worst_max"] for name, ref in rec["references"].items() if name.startswith(main)))
+    row["spread"] = (main.capitalize(), min(spread), sum(spread) / len(spread), max(spread), recent[0].time, len(spread))
     for name, ref in record["references"].items():
         short = "Ghia" if name.startswith("ghia") else "Botella"
         row[short] = {line: (v["max"], v["rms"]) for line, v in ref["lines"].items()}
     return row
+
+
+def spread(r):
+    ref, lo, mean, hi, t0, n = r["spread"]
+    return f"{ref}: {100 * lo:.1f} / {100 * mean:.1f} / {100 * hi:.1f} % ({n} snapshots, t >= {t0:g})"
 
 
 def write_table(rows, path, command, ranks):
@@ -82,8 +96,10 @@ def write_table(rows, path, command, ranks):
              f"{platform.platform()}.", "",
              "Errors are max |u - u_ref| / range(u_ref) over the reference points of each centre line (RMS in "
              "brackets), from a quadratic MLS reconstruction (tools/cavity_centerlines.py).", "",
-             "| Re | dx | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "The last column is the larger of the two lines' max error against the main reference (Botella at "
+             "Re = 1000, Ghia at Re = 100) over every snapshot of the last quarter of the run: min / mean / max.", "",
+             "| Re | dx | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v | last quarter |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         def cell(ref, line):
             if ref not in r:
@@ -93,7 +109,7 @@ def write_table(rows, path, command, ranks):
         status = "" if r["finished"] else " (stopped)"
         lines.append(f"| {r['re']} | {r['dx']:g} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
                      f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
-                     f"{cell('Botella', 'u')} | {cell('Botella', 'v')} |")
+                     f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |")
     path.write_text("\n".join(lines) + "\n")
 
 

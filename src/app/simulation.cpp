@@ -365,7 +365,7 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(updateNeighbours());
   good_     = ps_;
   goodT_    = t_;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder)));
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit()));
   PetscCall(checkStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));

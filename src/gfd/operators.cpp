@@ -113,6 +113,29 @@ void GfdOperators<Dim>::weightedLaplacian(const double *p, const double *gamma, 
   }
 }
 
+template <int Dim>
+void GfdOperators<Dim>::quadraticShift(const double *f, int ncomp, const double *dr, double *out) const
+{
+  constexpr int       NB = Stencils<Dim>::kQuadTerms;
+  const NeighborList &nl = *st_.nl;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    Eigen::Matrix<double, NB, 1> P;
+    int                          m = Dim;
+    for (int a = 0; a < Dim; ++a) P[a] = dr[i * Dim + a] / st_.h;
+    for (int a = 0; a < Dim; ++a)
+      for (int b = a; b < Dim; ++b) P[m++] = dr[i * Dim + a] * dr[i * Dim + b] / (st_.h * st_.h);
+    for (int c = 0; c < ncomp; ++c) {
+      double df = 0;
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+        double pk = 0;
+        for (int q = 0; q < NB; ++q) pk += st_.fit[k * NB + q] * P[q];
+        df += pk * (f[nl.index[k] * ncomp + c] - f[i * ncomp + c]);
+      }
+      out[i * ncomp + c] = f[i * ncomp + c] + df;
+    }
+  }
+}
+
 template class GfdOperators<2>;
 template class GfdOperators<3>;
 

@@ -12,7 +12,7 @@ namespace gfdmix {
 template <int Dim>
 static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, PetscReal h, Stencils<Dim> *st)
 {
-  constexpr int NB = Dim + Dim * (Dim + 1) / 2;
+  constexpr int NB = Stencils<Dim>::kQuadTerms;
   using Vec        = Eigen::Matrix<double, NB, 1>;
   Eigen::Matrix<double, NB, NB> M = Eigen::Matrix<double, NB, NB>::Zero();
   auto basis = [&](const Point<Dim> &s) {
@@ -37,6 +37,7 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
              ps.gid[i], ps.kind[i], nl.rowSize(i), (double)rel);
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const Vec a = ldlt.solve(st->w[k] * basis((ps.x[nl.index[k]] - ps.x[i]) / h));
+    for (int m = 0; m < NB; ++m) st->fit[k * NB + m] = a[m];
     Point<Dim> g;
     double     lap = 0;
     int        m   = Dim;
@@ -51,7 +52,7 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
 }
 
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order)
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order, bool quadratic)
 {
   const LogEvents *ev;
   PetscFunctionBeginUser;
@@ -65,8 +66,10 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   st->o.resize(n);
   st->L.resize(n);
   st->order = order;
-  st->g2.resize(order == 2 ? nl.index.size() : 0);
-  st->c2.resize(order == 2 ? nl.index.size() : 0);
+  quadratic = quadratic || order == 2;
+  st->g2.resize(quadratic ? nl.index.size() : 0);
+  st->c2.resize(quadratic ? nl.index.size() : 0);
+  st->fit.resize(quadratic ? nl.index.size() * Stencils<Dim>::kQuadTerms : 0);
   for (PetscInt i = 0; i < n; ++i) {
     Tensor<Dim> M   = Tensor<Dim>::Zero();
     Point<Dim>  sum = Point<Dim>::Zero();
@@ -95,13 +98,13 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
     // the Laplacian does not exist there. Mark it; any use of it is then loud (NaN, or an error
     // from the caller that requires it).
     st->L[i] = Linv > 1e-12 * M.trace() * h * h ? 1.0 / Linv : std::numeric_limits<PetscReal>::quiet_NaN();
-    if (order == 2) PetscCall(QuadraticRow(ps, nl, i, h, st));
+    if (quadratic) PetscCall(QuadraticRow(ps, nl, i, h, st));
   }
   PetscCall(PetscLogEventEnd(ev->stencils, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *, int);
-template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *, int);
+template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *, int, bool);
+template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *, int, bool);
 
 } // namespace gfdmix

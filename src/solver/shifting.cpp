@@ -13,6 +13,7 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   PetscOptionsBegin(comm, "shift_", "Particle shifting (Xu et al. 2009)", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-coeff", "Shifting coefficient C (0 disables shifting)", &coeff_, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   PetscCall(PetscOptionsBool("-mirror", "Walls act on the shift through mirror images of the fluid particles (not through wall and dummy particles)", "gfdmix", mirror_, &mirror_, nullptr));
+  PetscCall(GfdOptionsRangeInt("-correction", "Order of the Taylor correction of shifted fields: 1 (gradient) or 2 (quadratic least-squares fit)", &correction_, 1, 2, nullptr));
   PetscCall(GfdOptionsRangeReal("-cap", "Largest shift per step in units of h", &cap_, 0, Bound::Open, 1, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -41,7 +42,7 @@ void Shifting<Dim>::actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl,
   for (int d = 0; d < Dim; ++d) {
     const double lo = ps.x[i][d] - fluid.lo[d], hi = fluid.hi[d] - ps.x[i][d];
     face[d] = lo < hi ? fluid.lo[d] : fluid.hi[d];
-    if (std::min(lo, hi) < 0.5 * support) near |= 1 << d;
+    if (std::min(lo, hi) < support) near |= 1 << d;
   }
   auto reflect = [&](Point<Dim> x, int mask) {
     for (int d = 0; d < Dim; ++d)
@@ -93,9 +94,17 @@ PetscErrorCode Shifting<Dim>::apply(ParticleSet<Dim> &ps, const GfdOperators<Dim
   PetscCall(GetLogEvents(&ev));
   PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
   const PetscInt      n = ps.numOwned();
-  std::vector<double> grad, f;
+  std::vector<double> grad, f, shifted;
   for (int fi : fields) {
     const int nc = ps.field(fi).ncomp;
+    if (correction_ == 2) {
+      shifted.resize(static_cast<size_t>(n) * nc);
+      op.quadraticShift(ps.data(fi), nc, dr.data(), shifted.data());
+      for (PetscInt i = 0; i < n; ++i)
+        if (isFluid(ps.kind[i]))
+          for (int c = 0; c < nc; ++c) ps.data(fi)[i * nc + c] = shifted[i * nc + c];
+      continue;
+    }
     grad.resize(static_cast<size_t>(n) * Dim);
     f.resize(ps.numTotal());
     for (int c = 0; c < nc; ++c) {

@@ -17,7 +17,7 @@ struct Cloud {
   Stencils<Dim>      st;
   double             h = 0;
   // n^Dim lattice on the unit cube, h = dx, support 3h, distributed over comm.
-  PetscErrorCode build(MPI_Comm comm, int n, double jitter)
+  PetscErrorCode build(MPI_Comm comm, int n, double jitter, int order = 1)
   {
     int rank, size;
     PetscFunctionBeginUser;
@@ -27,7 +27,7 @@ struct Cloud {
     test::AddLattice(ps, n, jitter, rank, size);
     PetscCall(test::Distribute(comm, ps, kKernelSupport * h, decomp, halo));
     PetscCall(BuildNeighborList(ps, kKernelSupport * h, &nl));
-    PetscCall(BuildStencils(ps, nl, h, &st));
+    PetscCall(BuildStencils(ps, nl, h, &st, order));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   ~Cloud() { (void)halo.destroy(); }
@@ -84,8 +84,45 @@ void CheckLinearAndQuadraticExactness(double jitter)
   PetscPrintf(PETSC_COMM_WORLD, "%dD jitter %.1f: %ld edge particles without a Laplacian\n", Dim, jitter, total);
 }
 
+// -gfd_order 2: gradient, Laplacian and the shifted value of any quadratic are exact on a jittered
+// cloud, edge particles (one-sided stencils) included.
+template <int Dim>
+void CheckSecondOrderFit()
+{
+  Cloud<Dim> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, Dim == 2 ? 20 : 8, 0.2, 2), 0);
+  GfdOperators<Dim> op(c.ps, c.st);
+  Tensor<Dim>       Q;
+  Point<Dim>        a;
+  for (int p = 0; p < Dim; ++p) {
+    a[p] = 0.4 - 0.7 * p;
+    for (int q = 0; q < Dim; ++q) Q(p, q) = 0.5 * (p + 1) * (q + 1) - 0.3 * (p == q);
+  }
+  auto f = [&](const Point<Dim> &x) { return 0.2 + a.dot(x) + x.dot(Q * x); };
+  const auto          v = c.scalar(f);
+  const PetscInt      n = c.ps.numOwned();
+  std::vector<double> g(n * Dim), lap(n), dr(n * Dim), shifted(n);
+  for (PetscInt i = 0; i < n; ++i)
+    for (int d = 0; d < Dim; ++d) dr[i * Dim + d] = 0.15 * c.h * std::sin(3.0 * c.ps.gid[i] + d);
+  op.gradient(v.data(), g.data());
+  op.laplacian(v.data(), 1, lap.data());
+  op.quadraticShift(v.data(), 1, dr.data(), shifted.data());
+  for (PetscInt i = 0; i < n; ++i) {
+    const Point<Dim> grad = a + (Q + Q.transpose()) * c.ps.x[i];
+    Point<Dim>       x1   = c.ps.x[i];
+    for (int d = 0; d < Dim; ++d) {
+      ASSERT_NEAR(g[i * Dim + d], grad[d], 1e-9) << "second-order gradient, particle " << c.ps.gid[i];
+      x1[d] += dr[i * Dim + d];
+    }
+    ASSERT_NEAR(lap[i], 2 * Q.trace(), 1e-7) << "second-order Laplacian, particle " << c.ps.gid[i];
+    ASSERT_NEAR(shifted[i], f(x1), 1e-11) << "quadratic shift, particle " << c.ps.gid[i];
+  }
+}
+
 } // namespace
 
+TEST(GfdOperators, SecondOrderFitExactForQuadratics2D) { CheckSecondOrderFit<2>(); }
+TEST(GfdOperators, SecondOrderFitExactForQuadratics3D) { CheckSecondOrderFit<3>(); }
 TEST(GfdOperators, ExactForLinearAndRadialQuadratic2D) { CheckLinearAndQuadraticExactness<2>(0.0); }
 TEST(GfdOperators, ExactForLinearAndRadialQuadratic2DJittered) { CheckLinearAndQuadraticExactness<2>(0.2); }
 TEST(GfdOperators, ExactForLinearAndRadialQuadratic3D) { CheckLinearAndQuadraticExactness<3>(0.0); }

@@ -25,6 +25,10 @@ public:
   // div(gamma grad p) with harmonic-mean weights (eq. 22, sign fixed).
   void weightedLaplacian(const double *p, const double *gamma, double *out) const;
 
+  // Value at x_i + dr_i of the quadratic fit about i (needs st.hasFit()): f_i + grad f . dr +
+  // dr^T H dr / 2, component-wise for an ncomp-component field; dr has Dim entries per owned particle.
+  void quadraticShift(const double *f, int ncomp, const double *dr, double *out) const;
+
   // Row coefficients c_k of the (weighted) Laplacian at particle i, so that
   // lap(f)_i = sum_k c_k (f_j(k) - f_i); gamma may be null for weight 1.
   void laplacianRow(PetscInt i, const double *gamma, std::vector<double> &c) const;

@@ -17,15 +17,22 @@ struct Stencils {
   // Benito et al.), consistent to second order on disordered clouds. Per neighbour entry: gradient
   // coefficients g (grad f_i = sum g_k (f_i - f_j)) and Laplacian coefficients c
   // (lap f_i = sum c_k (f_j - f_i)).
+  // fit (built for order 2 or on request) holds, per neighbour entry, the kQuadTerms weights alpha_k
+  // of the fitted coefficients a = sum_k alpha_k (f_j - f_i) of f_j - f_i = sum_m a_m P_m((x_j - x_i)/h),
+  // P = (linear monomials, quadratic monomials x_a x_b with a <= b).
+  static constexpr int     kQuadTerms = Dim + Dim * (Dim + 1) / 2;
   int                      order = 1;
   std::vector<Point<Dim>>  g2;
   std::vector<PetscReal>   c2;
+  std::vector<PetscReal>   fit;
+  bool hasFit() const { return !fit.empty(); }
   bool hasLaplacian(PetscInt i) const { return L[i] == L[i]; }
 };
 
 // Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
 // than Dim+1 non-collinear neighbours; for order 2, a singular quadratic fit) is an error naming it. Positions of ghosts must be current.
+// With order 2 or `quadratic`, the least-squares quadratic fit is built too.
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1);
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1, bool quadratic = false);
 
 } // namespace gfdmix

@@ -1,0 +1,88 @@
+// Xu shifting next to walls, on the cavity's initial layout (fluid at (i + 1/2) dx, wall particles
+// on the boundary lines, two dummy layers): a regular layout must not be shifted. With mirror
+// images (-shift_mirror) the shift vanishes everywhere, corners included; with the wall and dummy
+// particles acting directly, the first fluid row is pushed off every wall (the bias that mirror
+// images remove; docs/walls.md). h = 1.1 dx keeps lattice neighbours off the support radius,
+// where Xu's sum (no smooth cut-off) would count them or not by round-off.
+#include "test_clouds.hpp"
+#include <gfdmix/scenes/cavity.hpp>
+#include <gfdmix/solver/shifting.hpp>
+#include <gtest/gtest.h>
+
+using namespace gfdmix;
+
+namespace {
+
+struct ShiftResult {
+  double maxInterior = 0, maxNearWall = 0, minOutward = 1e300; // |dr|/(C U dt h); outward push
+};
+
+ShiftResult MeasureInitialShift(const char *variant)
+{
+  int rank, size;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -h_factor 1.1 -shift_coeff 0.1 -shift_cap 1"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, variant), 0);
+  CavityScene      scene;
+  ParticleSet<2>   ps;
+  Decomposition<2> decomp;
+  Halo<2>          halo;
+  NeighborList     nl;
+  Stencils<2>      st;
+  Shifting<2>      shift;
+  EXPECT_EQ(scene.setFromOptions(PETSC_COMM_WORLD), 0);
+  EXPECT_EQ(scene.registerFields(ps), 0);
+  EXPECT_EQ(scene.createParticles(ps, rank, size), 0);
+  EXPECT_EQ(shift.setFromOptions(PETSC_COMM_WORLD), 0);
+  const double h = scene.smoothingLength(), radius = kKernelSupport * h, dt = 0.01, scale = 0.1 * 1.0 * dt;
+  EXPECT_EQ(decomp.setUp(PETSC_COMM_WORLD, scene.domain(), radius), 0);
+  EXPECT_EQ(decomp.balance(ps), 0);
+  EXPECT_EQ(Migrate(decomp, ps), 0);
+  EXPECT_EQ(halo.build(decomp, ps, radius), 0);
+  EXPECT_EQ(BuildNeighborList(ps, radius, &nl), 0);
+  EXPECT_EQ(BuildStencils(ps, nl, h, &st), 0);
+  std::vector<double> dr;
+  shift.compute(ps, st, 1.0, dt, scene.fluidRegion(), 0.0, dr);
+  ShiftResult loc;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    const Point<2> d(dr[2 * i], dr[2 * i + 1]), x = ps.x[i];
+    const double   wall = std::min({x[0], 1 - x[0], x[1], 1 - x[1]});
+    if (wall > radius) loc.maxInterior = std::max(loc.maxInterior, d.norm() / scale);
+    else {
+      loc.maxNearWall = std::max(loc.maxNearWall, d.norm() / scale);
+      // Outward = away from the nearest wall, measured on first-row particles off the corners.
+      const bool corner = std::min(x[0], 1 - x[0]) < radius && std::min(x[1], 1 - x[1]) < radius;
+      if (wall < 0.6 * scene.spacing() && !corner) {
+        const Point<2> inward = x[0] == wall ? Point<2>(1, 0) : x[0] == 1 - wall ? Point<2>(-1, 0) : x[1] == wall ? Point<2>(0, 1) : Point<2>(0, -1);
+        loc.minOutward = std::min(loc.minOutward, d.dot(inward) / scale);
+      }
+    }
+  }
+  ShiftResult all;
+  MPI_Allreduce(&loc.maxInterior, &all.maxInterior, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&loc.maxNearWall, &all.maxNearWall, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&loc.minOutward, &all.minOutward, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
+  EXPECT_EQ(halo.destroy(), 0);
+  PetscPrintf(PETSC_COMM_WORLD, "[%s] shift / (C U dt): interior max %.3e, near-wall max %.3e, first-row push off the wall min %.3e\n", variant, all.maxInterior,
+              all.maxNearWall, all.minOutward);
+  return all;
+}
+
+} // namespace
+
+TEST(Shifting, MirrorImagesLeaveTheInitialLayoutInPlace)
+{
+  const ShiftResult r = MeasureInitialShift("-shift_mirror 1");
+  EXPECT_LT(r.maxInterior, 1e-12);
+  EXPECT_LT(r.maxNearWall, 1e-12) << "mirror images reproduce the lattice across walls and corners";
+}
+
+TEST(Shifting, WallParticlesPushTheFirstRowOffTheWall)
+{
+  const ShiftResult r = MeasureInitialShift("-shift_mirror 0");
+  EXPECT_LT(r.maxInterior, 1e-12);
+  EXPECT_GT(r.minOutward, 0.1) << "wall particles at dx/2 repel the first fluid row";
+}
