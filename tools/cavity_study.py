@@ -4,7 +4,7 @@ state with Ghia (1982) and, at Re = 1000, Botella & Peyret (1998), and writes a 
 PNG plots (error against spacing, error against wall time) into docs/.
 
     tools/cavity_study.py                       # all cases, 2 ranks, results into docs/
-    tools/cavity_study.py --cases 100:0.05:30   # Re:dx:t_end, comma separated
+    tools/cavity_study.py --cases 100:0.05:30   # Re:dx:t_end[:solver options], comma separated
     tools/cavity_study.py --reuse               # re-analyse finished runs without running them again
 
 Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line.
@@ -26,7 +26,9 @@ import cavity_centerlines  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_CASES = "100:0.05:30,100:0.025:30,1000:0.05:60,1000:0.025:60"
+# At dx = 0.0125 BiCGStab + Jacobi needs about 850 iterations per step and breaks down often; GAMG
+# needs about 35 and is 2.4 times faster per step (docs/cavity_results.md).
+DEFAULT_CASES = "100:0.05:30,100:0.025:30,1000:0.05:60,1000:0.025:60,1000:0.0125:60:-ppe_pc_type gamg"
 FINISHED = regex.compile(r"Run finished: (.*) at step (\d+), t = ([0-9.e+-]+), wall time ([0-9.]+) s")
 STEP = regex.compile(r"^step +(\d+) .* ppe +(\d+) it")
 
@@ -34,8 +36,8 @@ STEP = regex.compile(r"^step +(\d+) .* ppe +(\d+) it")
 def parse_cases(text):
     cases = []
     for item in text.split(","):
-        re_, dx, t_end = item.split(":")
-        cases.append((int(re_), float(dx), float(t_end)))
+        re_, dx, t_end, *opts = item.split(":", 3)
+        cases.append((int(re_), float(dx), float(t_end), opts[0].split() if opts else []))
     return cases
 
 
@@ -87,7 +89,7 @@ def summarise(re_, dx, out, log):
 
 def spread(r):
     ref, lo, mean, hi, t0, n = r["spread"]
-    return f"{ref}: {100 * lo:.1f} / {100 * mean:.1f} / {100 * hi:.1f} % ({n} snapshots, t >= {t0:g})"
+    return f"{ref}: {100 * lo:.1f} / {100 * mean:.1f} / {100 * hi:.1f} % ({n} snapshots, t >= {t0:.4g})"
 
 
 def write_table(rows, path, command, ranks):
@@ -98,8 +100,8 @@ def write_table(rows, path, command, ranks):
              "brackets), from a quadratic MLS reconstruction (tools/cavity_centerlines.py).", "",
              "The last column is the larger of the two lines' max error against the main reference (Botella at "
              "Re = 1000, Ghia at Re = 100) over every snapshot of the last quarter of the run: min / mean / max.", "",
-             "| Re | dx | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v | last quarter |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| Re | dx | options | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v | last quarter |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         def cell(ref, line):
             if ref not in r:
@@ -107,7 +109,7 @@ def write_table(rows, path, command, ranks):
             mx, rms = r[ref][line]
             return f"{100 * mx:.2f} % ({100 * rms:.2f} %)"
         status = "" if r["finished"] else " (stopped)"
-        lines.append(f"| {r['re']} | {r['dx']:g} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
+        lines.append(f"| {r['re']} | {r['dx']:g} | {r['options'] or '-'} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
                      f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
                      f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |")
     path.write_text("\n".join(lines) + "\n")
@@ -134,7 +136,7 @@ def plot(rows, png_dx, png_wall):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--cases", default=DEFAULT_CASES, help="Re:dx:t_end, comma separated")
+    p.add_argument("--cases", default=DEFAULT_CASES, help="Re:dx:t_end[:solver options], comma separated")
     p.add_argument("--ranks", type=int, default=2)
     p.add_argument("--out", type=Path, default=ROOT / "output" / "study")
     p.add_argument("--docs", type=Path, default=ROOT / "docs")
@@ -143,9 +145,10 @@ def main(argv=None):
     p.add_argument("extra", nargs="*", help="further solver options, after --")
     args = p.parse_args(argv)
     rows = []
-    for re_, dx, t_end in parse_cases(args.cases):
-        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, args.extra, args.reuse)
+    for re_, dx, t_end, opts in parse_cases(args.cases):
+        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, opts + args.extra, args.reuse)
         rows.append(summarise(re_, dx, out, log))
+        rows[-1]["options"] = " ".join(opts + args.extra)
         print(rows[-1], flush=True)
     command = "tools/cavity_study.py " + " ".join(argv if argv is not None else sys.argv[1:])
     write_table(rows, args.docs / "cavity_study.md", command.strip(), args.ranks)
