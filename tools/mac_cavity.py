@@ -16,6 +16,7 @@ grid values and the wall values, and scored with the measure of tools/cavity_cen
 
     tools/mac_cavity.py --re 1000 --n 20 40 80            # prints a table
     tools/mac_cavity.py --re 100 --n 20 40 --md docs/mac_cavity_re100.md
+    tools/mac_cavity.py --re 100 --n 80 --compare output/study/re100_dx0.05   # gfdmix against MAC
 """
 import argparse
 import sys
@@ -146,6 +147,20 @@ def score(solver, re):
     return rows
 
 
+def compare_run(solver, re, output_dir):
+    """Largest |gfdmix - MAC| at the Ghia points of each line, normalised by the range of Ghia's line."""
+    import xdmf_reader
+    xmf = Path(output_dir) / "gfdmix.xmf"
+    record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(xdmf_reader.read_series(xmf))), re)
+    lines = record["references"]["ghia1982"]["lines"]
+    mac = {"u": solver.u_line(), "v": solver.v_line()}
+    for line in ("u", "v"):
+        coords, ref = np.asarray(lines[line]["coordinate"]), np.asarray(lines[line]["reference"])
+        diff = np.asarray(lines[line]["sampled"]) - lagrange4(*mac[line], coords)
+        print(f"{output_dir} (t = {record['time']:g}) {line}-line: max |gfdmix - MAC N = {solver.n}| / range(Ghia) = "
+              f"{100 * np.abs(diff).max() / (ref.max() - ref.min()):.2f} %")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--re", type=int, default=1000, choices=(100, 1000))
@@ -153,6 +168,7 @@ def main(argv=None):
     p.add_argument("--t_end", type=float, default=200.0)
     p.add_argument("--steady", type=float, default=1e-7, help="stop when max |du| per unit time is below this")
     p.add_argument("--md", type=Path, help="write the table as Markdown here")
+    p.add_argument("--compare", nargs="*", default=[], help="gfdmix output folders to compare with the last (finest) MAC solution")
     a = p.parse_args(argv)
     out = [f"MAC staggered grid, second-order central, Re = {a.re}: centre-line max error / range of the reference",
            "", "| N (dx = 1/N) | t reached | dt | wall [s] | " +
@@ -170,6 +186,8 @@ def main(argv=None):
             cells += [f"{100 * errs['u']:.2f} %", f"{100 * errs['v']:.2f} %"]
         out.append(f"| {n} ({1.0 / n:g}) | {t:.1f} | {dt:.2e} | {time.time() - start:.0f} | " + " | ".join(cells) + " |")
         print(out[-1], flush=True)
+    for d in a.compare:
+        compare_run(s, a.re, d)
     text = "\n".join(out) + "\n"
     if a.md:
         a.md.write_text(text)

@@ -111,6 +111,7 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscInt         pinned;
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
+  PetscCheck(!(gamma && st.order == 2), comm_, PETSC_ERR_SUP, "-gfd_order 2 has no density-weighted PPE operator (eq. 22) yet; use -gfd_order 1");
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();

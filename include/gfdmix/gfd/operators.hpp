@@ -29,7 +29,8 @@ public:
   // dr^T H dr / 2, component-wise for an ncomp-component field; dr has Dim entries per owned particle.
   void quadraticShift(const double *f, int ncomp, const double *dr, double *out) const;
 
-  // Row coefficients c_k of the (weighted) Laplacian at particle i, so that
+  // Row coefficients c_k of the (weighted) Laplacian at particle i (with order-2 stencils the weights
+  // scale the fitted coefficients, which is not a consistent div(gamma grad) form), so that
   // lap(f)_i = sum_k c_k (f_j(k) - f_i); gamma may be null for weight 1.
   void laplacianRow(PetscInt i, const double *gamma, std::vector<double> &c) const;
   // Row coefficients g_k (vectors) of the gradient at i: grad(f)_i = sum_k g_k (f_i - f_j(k)).
