@@ -1,6 +1,9 @@
 // Particle shifting of Xu, Stansby & Laurence (2009), the paper's ref. [18]:
 // dr_i = C U_max dt sum_j (rbar_i / r_ij)^2 n_ij, capped, with a first-order Taylor correction
-// of the shifted particles' fields. Only fluid particles move; walls and dummies repel.
+// of the shifted particles' fields. Only fluid particles move. Walls act through mirror images of the
+// fluid particles across the faces of the fluid box (every face is taken to be a wall, as in the
+// cavity; a scene with open or periodic faces needs its own images), or, with -shift_mirror 0,
+// through the wall and dummy particles themselves.
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 
