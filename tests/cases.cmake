@@ -38,9 +38,10 @@ set_tests_properties(ppe_fallback_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 LABELS
                      PASS_REGULAR_EXPRESSION "fallbacks +[1-9][0-9]* .*\nRun finished: max_steps reached")
 
 # A run that blows up stops with a diagnosis and leaves its last good state: an absurd fixed time
-# step at Re = 1000 must end with the speed limit, the step and the particle named.
+# step at Re = 1000 (CFL 10) must stop with the cause, the step and the particle named. (With mirror
+# shifting and the quadratic correction the scheme survives CFL 4, dt = 0.2, to t = 50.)
 add_test(NAME blowup_diagnosed
-         COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re1000.opts -dt 0.2 -t_end 50 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/blowup 2>&1); rc=$?; echo \"$out\" | grep -E 'Run stopped|PPE solve failed' | head -3; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'Run stopped at step' && test -s ${CMAKE_CURRENT_BINARY_DIR}/blowup/gfdmix.xmf")
+         COMMAND bash -c "out=$($<TARGET_FILE:gfdmix> -options_file ${PROJECT_SOURCE_DIR}/cases/cavity_single_re1000.opts -dt 0.5 -t_end 50 -output_dir ${CMAKE_CURRENT_BINARY_DIR}/blowup 2>&1); rc=$?; echo \"$out\" | grep -E 'Run stopped|PPE solve failed' | head -3; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'Run stopped at step' && test -s ${CMAKE_CURRENT_BINARY_DIR}/blowup/gfdmix.xmf")
 set_tests_properties(blowup_diagnosed PROPERTIES TIMEOUT 120 LABELS "cases;np1" ENVIRONMENT "${GFDMIX_TEST_ENV}")
 
 # Algebraic multigrid from the command line, on 2 ranks over enough steps that migration changes the
