@@ -119,11 +119,9 @@ void GfdOperators<Dim>::quadraticShift(const double *f, int ncomp, const double 
   constexpr int       NB = Stencils<Dim>::kQuadTerms;
   const NeighborList &nl = *st_.nl;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
-    Eigen::Matrix<double, NB, 1> P;
-    int                          m = Dim;
-    for (int a = 0; a < Dim; ++a) P[a] = dr[i * Dim + a] / st_.h;
-    for (int a = 0; a < Dim; ++a)
-      for (int b = a; b < Dim; ++b) P[m++] = dr[i * Dim + a] * dr[i * Dim + b] / (st_.h * st_.h);
+    Point<Dim> s;
+    for (int a = 0; a < Dim; ++a) s[a] = dr[i * Dim + a] / st_.h;
+    const Eigen::Matrix<double, NB, 1> P = QuadraticBasis<Dim>(s);
     for (int c = 0; c < ncomp; ++c) {
       double df = 0;
       for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {

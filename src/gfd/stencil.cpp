@@ -15,14 +15,7 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
   constexpr int NB = Stencils<Dim>::kQuadTerms;
   using Vec        = Eigen::Matrix<double, NB, 1>;
   Eigen::Matrix<double, NB, NB> M = Eigen::Matrix<double, NB, NB>::Zero();
-  auto basis = [&](const Point<Dim> &s) {
-    Vec P;
-    int m = Dim;
-    for (int a = 0; a < Dim; ++a) P[a] = s[a];
-    for (int a = 0; a < Dim; ++a)
-      for (int b = a; b < Dim; ++b) P[m++] = s[a] * s[b];
-    return P;
-  };
+  auto basis = [&](const Point<Dim> &s) { return QuadraticBasis<Dim>(s); };
   PetscFunctionBeginUser;
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const Vec P = basis((ps.x[nl.index[k]] - ps.x[i]) / h);

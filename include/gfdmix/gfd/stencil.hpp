@@ -31,6 +31,18 @@ struct Stencils {
 
 // Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
 // than Dim+1 non-collinear neighbours; for order 2, a singular quadratic fit) is an error naming it. Positions of ghosts must be current.
+// The monomials of the quadratic fit at offset s (in units of h): s_a, then s_a s_b for a <= b.
+template <int Dim>
+inline Eigen::Matrix<double, Stencils<Dim>::kQuadTerms, 1> QuadraticBasis(const Point<Dim> &s)
+{
+  Eigen::Matrix<double, Stencils<Dim>::kQuadTerms, 1> P;
+  int                                                 m = Dim;
+  for (int a = 0; a < Dim; ++a) P[a] = s[a];
+  for (int a = 0; a < Dim; ++a)
+    for (int b = a; b < Dim; ++b) P[m++] = s[a] * s[b];
+  return P;
+}
+
 // With order 2 or `quadratic`, the least-squares quadratic fit is built too.
 template <int Dim>
 PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1, bool quadratic = false);
