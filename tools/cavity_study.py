@@ -70,16 +70,16 @@ def summarise(re_, dx, out, log):
     row["ppe_its"] = sum(its) / len(its) if its else float("nan")
     xmf = out / "gfdmix.xmf"
     entries = xdmf_reader.read_series(xmf)
-    record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(entries)), re_)
-    row["t_compared"] = record["time"]
     # The flow at Re = 1000 still fluctuates: the spread of the headline error over the snapshots of
-    # the last quarter of the run says how much one snapshot can be trusted.
-    recent = [e for e in entries if e.time >= 0.75 * entries[-1].time]
+    # the last quarter of the run says how much one snapshot can be trusted. The last one is scored.
+    latest = xdmf_reader.last_entry(entries).time
+    recent = sorted((e for e in entries if e.time >= 0.75 * latest), key=lambda e: e.time)
     main = "botella" if re_ == 1000 else "ghia"
     spread = []
     for e in recent:
-        rec = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, e), re_)
-        spread.append(max(ref["worst_max"] for name, ref in rec["references"].items() if name.startswith(main)))
+        record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, e), re_)
+        spread.append(max(ref["worst_max"] for name, ref in record["references"].items() if name.startswith(main)))
+    row["t_compared"] = record["time"]
     row["spread"] = (main.capitalize(), min(spread), sum(spread) / len(spread), max(spread), recent[0].time, len(spread))
     for name, ref in record["references"].items():
         short = "Ghia" if name.startswith("ghia") else "Botella"

@@ -269,10 +269,9 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
   if (shifting_.enabled()) {
     PetscCall(halo_.refreshPositions(ps_)); // the shift sees its neighbours where they moved to
     GfdOperators<Dim>   op(ps_, st_);
-    std::vector<double> dr;
     const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());
-    shifting_.compute(ps_, st_, umax, dt, fluid, gap, dr);
-    PetscCall(shifting_.apply(ps_, op, {vel_}, dr));
+    shifting_.compute(ps_, st_, umax, dt, fluid, gap, shift_);
+    PetscCall(shifting_.apply(ps_, op, {vel_}, shift_));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -8,6 +8,24 @@ static inline double HarmonicMean(const double *gamma, PetscInt i, PetscInt j)
   return gamma ? 2 * gamma[i] * gamma[j] / (gamma[i] + gamma[j]) : 1.0;
 }
 
+// Order 2: gradient and Laplacian weights of neighbour entry k from the quadratic fit (the
+// operators' gradient uses (f_i - f_j), hence the sign).
+template <int Dim>
+static Point<Dim> FitGradient(const Stencils<Dim> &st, PetscInt k)
+{
+  Point<Dim> g;
+  for (int d = 0; d < Dim; ++d) g[d] = -st.fit[k * Stencils<Dim>::kQuadTerms + d] / st.h;
+  return g;
+}
+
+template <int Dim>
+static double FitLaplacian(const Stencils<Dim> &st, PetscInt k)
+{
+  double lap = 0;
+  for (int d = 0; d < Dim; ++d) lap += 2 * st.fit[k * Stencils<Dim>::kQuadTerms + QuadraticDiagonal<Dim>(d)];
+  return lap / (st.h * st.h);
+}
+
 template <int Dim>
 void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector<Point<Dim>> &g) const
 {
@@ -15,7 +33,7 @@ void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector
   g.resize(nl.rowSize(i));
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
-    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? st_.g2[k] : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
   }
 }
 
@@ -28,7 +46,7 @@ void GfdOperators<Dim>::laplacianRow(PetscInt i, const double *gamma, std::vecto
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
     const double   fac    = 1 - (ps_.x[i] - ps_.x[j]).dot(st_.o[i]);
-    c[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? st_.c2[k] : scale * st_.w[k] * fac);
+    c[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? FitLaplacian(st_, k) : scale * st_.w[k] * fac);
   }
 }
 
@@ -122,14 +140,10 @@ void GfdOperators<Dim>::quadraticShift(const double *f, int ncomp, const double 
     Point<Dim> s;
     for (int a = 0; a < Dim; ++a) s[a] = dr[i * Dim + a] / st_.h;
     const Eigen::Matrix<double, NB, 1> P = QuadraticBasis<Dim>(s);
-    for (int c = 0; c < ncomp; ++c) {
-      double df = 0;
-      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-        double pk = 0;
-        for (int q = 0; q < NB; ++q) pk += st_.fit[k * NB + q] * P[q];
-        df += pk * (f[nl.index[k] * ncomp + c] - f[i * ncomp + c]);
-      }
-      out[i * ncomp + c] = f[i * ncomp + c] + df;
+    for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const double pk = Eigen::Map<const Eigen::Matrix<double, NB, 1>>(&st_.fit[k * NB]).dot(P);
+      for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] += pk * (f[nl.index[k] * ncomp + c] - f[i * ncomp + c]);
     }
   }
 }

@@ -7,18 +7,17 @@
 namespace gfdmix {
 
 // Second-order fit at particle i: f_j - f_i = sum_m a_m P_m((x_j - x_i)/h) with P the Dim linear
-// and Dim(Dim+1)/2 quadratic monomials, weighted by W_ij. Gradient and Laplacian coefficients per
-// neighbour follow from the normal equations.
+// and Dim(Dim+1)/2 quadratic monomials, weighted by W_ij. The weights of each neighbour in the fitted
+// coefficients follow from the normal equations.
 template <int Dim>
 static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, PetscReal h, Stencils<Dim> *st)
 {
   constexpr int NB = Stencils<Dim>::kQuadTerms;
   using Vec        = Eigen::Matrix<double, NB, 1>;
   Eigen::Matrix<double, NB, NB> M = Eigen::Matrix<double, NB, NB>::Zero();
-  auto basis = [&](const Point<Dim> &s) { return QuadraticBasis<Dim>(s); };
   PetscFunctionBeginUser;
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-    const Vec P = basis((ps.x[nl.index[k]] - ps.x[i]) / h);
+    const Vec P = QuadraticBasis<Dim>((ps.x[nl.index[k]] - ps.x[i]) / h);
     M += st->w[k] * P * P.transpose();
   }
   Eigen::LDLT<Eigen::Matrix<double, NB, NB>> ldlt(M);
@@ -29,17 +28,8 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
              " neighbours: relative pivot %g; it needs neighbours that span a quadratic within 3h (use -gfd_order 1)",
              ps.gid[i], ps.kind[i], nl.rowSize(i), (double)rel);
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-    const Vec a = ldlt.solve(st->w[k] * basis((ps.x[nl.index[k]] - ps.x[i]) / h));
+    const Vec a = ldlt.solve(st->w[k] * QuadraticBasis<Dim>((ps.x[nl.index[k]] - ps.x[i]) / h));
     for (int m = 0; m < NB; ++m) st->fit[k * NB + m] = a[m];
-    Point<Dim> g;
-    double     lap = 0;
-    int        m   = Dim;
-    for (int d = 0; d < Dim; ++d) g[d] = -a[d] / h; // sign: the operators use (f_i - f_j)
-    for (int d = 0; d < Dim; ++d)
-      for (int b = d; b < Dim; ++b, ++m)
-        if (b == d) lap += 2 * a[m] / (h * h);
-    st->g2[k] = g;
-    st->c2[k] = lap;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -60,8 +50,6 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   st->L.resize(n);
   st->order = order;
   quadratic = quadratic || order == 2;
-  st->g2.resize(quadratic ? nl.index.size() : 0);
-  st->c2.resize(quadratic ? nl.index.size() : 0);
   st->fit.resize(quadratic ? nl.index.size() * Stencils<Dim>::kQuadTerms : 0);
   for (PetscInt i = 0; i < n; ++i) {
     Tensor<Dim> M   = Tensor<Dim>::Zero();

@@ -63,7 +63,7 @@ void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st,
 {
   const NeighborList     &nl      = *st.nl;
   const double            support = kKernelSupport * st.h, capLen = cap_ * st.h;
-  std::vector<Point<Dim>> r;
+  std::vector<Point<Dim>> &r      = work_.acting;
   dr.assign(static_cast<size_t>(ps.numOwned()) * Dim, 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (!isFluid(ps.kind[i])) continue;
@@ -93,8 +93,8 @@ PetscErrorCode Shifting<Dim>::apply(ParticleSet<Dim> &ps, const GfdOperators<Dim
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
   PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
-  const PetscInt      n = ps.numOwned();
-  std::vector<double> grad, f, shifted;
+  const PetscInt n = ps.numOwned();
+  auto          &grad = work_.grad, &f = work_.f, &shifted = work_.shifted;
   for (int fi : fields) {
     const int nc = ps.field(fi).ncomp;
     if (correction_ == 2) {

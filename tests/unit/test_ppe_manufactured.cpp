@@ -2,8 +2,7 @@
 // solved back to p_e (assembly, parallel numbering, the compatibility source); (2) the analytic
 // Laplacian of p_e = cos(pi x) cos(pi y) (n . grad p_e = 0 on the cavity walls) gives a solution
 // that converges to p_e as dx halves.
-#include "test_clouds.hpp"
-#include <gfdmix/scenes/cavity.hpp>
+#include "test_cavity_cloud.hpp"
 #include <gfdmix/solver/projection.hpp>
 #include <gtest/gtest.h>
 
@@ -12,36 +11,24 @@ using namespace gfdmix;
 namespace {
 
 struct PpeCase {
-  CavityScene       scene;
-  ParticleSet<2>    ps;
-  Decomposition<2>  decomp;
-  Halo<2>           halo;
-  NeighborList      nl;
-  Stencils<2>       st;
-  Projection<2>     ppe;
+  test::CavityCloud     cloud;
+  CavityScene          &scene = cloud.scene;
+  ParticleSet<2>       &ps    = cloud.ps;
+  Halo<2>              &halo  = cloud.halo;
+  NeighborList         &nl    = cloud.nl;
+  Stencils<2>          &st    = cloud.st;
+  Projection<2>         ppe;
   std::vector<PetscInt> rows;
 
   PetscErrorCode setUp(double dx, const char *variant = "")
   {
-    int rank, size;
     PetscFunctionBeginUser;
-    PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-    PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
     char opts[128];
     PetscCall(PetscSNPrintf(opts, sizeof(opts), "-dx %g -ppe_ksp_rtol 1e-12 -ppe_warm_start 0", dx));
     PetscCall(PetscOptionsClear(nullptr));
     PetscCall(PetscOptionsInsertString(nullptr, opts));
     PetscCall(PetscOptionsInsertString(nullptr, variant));
-    PetscCall(scene.setFromOptions(PETSC_COMM_WORLD));
-    PetscCall(scene.registerFields(ps));
-    PetscCall(scene.createParticles(ps, rank, size));
-    const double radius = kKernelSupport * scene.smoothingLength();
-    PetscCall(decomp.setUp(PETSC_COMM_WORLD, scene.domain(), radius));
-    PetscCall(decomp.balance(ps));
-    PetscCall(Migrate(decomp, ps));
-    PetscCall(halo.build(decomp, ps, radius));
-    PetscCall(BuildNeighborList(ps, radius, &nl));
-    PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st));
+    PetscCall(cloud.build(PETSC_COMM_WORLD));
     PetscCall(ppe.setUp(PETSC_COMM_WORLD));
     ppe.setWallLayers(ps.fieldIndex("wall_layer"), scene.wallLayers());
     PetscCall(halo.globalIndices(PETSC_COMM_WORLD, &rows));
@@ -49,11 +36,7 @@ struct PpeCase {
     PetscCall(ppe.assemble(ps, st, op, rows, ps.fieldIndex("normal"), nullptr, scene.pinnedParticle(), true));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  ~PpeCase()
-  {
-    (void)ppe.destroy();
-    (void)halo.destroy();
-  }
+  ~PpeCase() { (void)ppe.destroy(); }
   // Value of the solution at the reference particle (the gauge), collective.
   double atReference(const std::vector<double> &p) const
   {

@@ -4,8 +4,7 @@
 // particles acting directly, the first fluid row is pushed off every wall (the bias that mirror
 // images remove; docs/walls.md). h = 1.1 dx keeps lattice neighbours off the support radius,
 // where Xu's sum (no smooth cut-off) would count them or not by round-off.
-#include "test_clouds.hpp"
-#include <gfdmix/scenes/cavity.hpp>
+#include "test_cavity_cloud.hpp"
 #include <gfdmix/solver/shifting.hpp>
 #include <gtest/gtest.h>
 
@@ -19,32 +18,18 @@ struct ShiftResult {
 
 ShiftResult MeasureInitialShift(const char *variant)
 {
-  int rank, size;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -h_factor 1.1 -shift_coeff 0.1 -shift_cap 1"), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, variant), 0);
-  CavityScene      scene;
-  ParticleSet<2>   ps;
-  Decomposition<2> decomp;
-  Halo<2>          halo;
-  NeighborList     nl;
-  Stencils<2>      st;
-  Shifting<2>      shift;
-  EXPECT_EQ(scene.setFromOptions(PETSC_COMM_WORLD), 0);
-  EXPECT_EQ(scene.registerFields(ps), 0);
-  EXPECT_EQ(scene.createParticles(ps, rank, size), 0);
+  test::CavityCloud c;
+  Shifting<2>       shift;
+  EXPECT_EQ(c.build(PETSC_COMM_WORLD), 0);
   EXPECT_EQ(shift.setFromOptions(PETSC_COMM_WORLD), 0);
-  const double h = scene.smoothingLength(), radius = kKernelSupport * h, dt = 0.01, scale = 0.1 * 1.0 * dt;
-  EXPECT_EQ(decomp.setUp(PETSC_COMM_WORLD, scene.domain(), radius), 0);
-  EXPECT_EQ(decomp.balance(ps), 0);
-  EXPECT_EQ(Migrate(decomp, ps), 0);
-  EXPECT_EQ(halo.build(decomp, ps, radius), 0);
-  EXPECT_EQ(BuildNeighborList(ps, radius, &nl), 0);
-  EXPECT_EQ(BuildStencils(ps, nl, h, &st), 0);
+  const CavityScene    &scene = c.scene;
+  const ParticleSet<2> &ps    = c.ps;
+  const double radius = kKernelSupport * scene.smoothingLength(), dt = 0.01, scale = 0.1 * 1.0 * dt;
   std::vector<double> dr;
-  shift.compute(ps, st, 1.0, dt, scene.fluidRegion(), 0.0, dr);
+  shift.compute(ps, c.st, 1.0, dt, scene.fluidRegion(), 0.0, dr);
   ShiftResult loc;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (!isFluid(ps.kind[i])) continue;
@@ -65,7 +50,6 @@ ShiftResult MeasureInitialShift(const char *variant)
   MPI_Allreduce(&loc.maxInterior, &all.maxInterior, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   MPI_Allreduce(&loc.maxNearWall, &all.maxNearWall, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   MPI_Allreduce(&loc.minOutward, &all.minOutward, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
-  EXPECT_EQ(halo.destroy(), 0);
   PetscPrintf(PETSC_COMM_WORLD, "[%s] shift / (C U dt): interior max %.3e, near-wall max %.3e, first-row push off the wall min %.3e\n", variant, all.maxInterior,
               all.maxNearWall, all.minOutward);
   return all;

@@ -13,24 +13,18 @@ struct Stencils {
   std::vector<Tensor<Dim>> B;  // per owned particle
   std::vector<Point<Dim>>  o;
   std::vector<PetscReal>   L;   // NaN where eq. 13 is not positive (one-sided stencils)
-  // order 2: weighted least-squares fit of a full quadratic about each particle (the GFD method of
-  // Benito et al.), consistent to second order on disordered clouds. Per neighbour entry: gradient
-  // coefficients g (grad f_i = sum g_k (f_i - f_j)) and Laplacian coefficients c
-  // (lap f_i = sum c_k (f_j - f_i)).
-  // fit (built for order 2 or on request) holds, per neighbour entry, the kQuadTerms weights alpha_k
-  // of the fitted coefficients a = sum_k alpha_k (f_j - f_i) of f_j - f_i = sum_m a_m P_m((x_j - x_i)/h),
-  // P = (linear monomials, quadratic monomials x_a x_b with a <= b).
+  // Weighted least-squares fit of a full quadratic about each particle (the GFD method of Benito et
+  // al.), consistent to second order on disordered clouds; built for order 2 or on request. fit
+  // holds, per neighbour entry k, the kQuadTerms weights alpha_k of the fitted coefficients
+  // a = sum_k alpha_k (f_j - f_i) of f_j - f_i = sum_m a_m P_m((x_j - x_i)/h), P = QuadraticBasis.
+  // With order 2 the operators take their gradient and Laplacian from it.
   static constexpr int     kQuadTerms = Dim + Dim * (Dim + 1) / 2;
   int                      order = 1;
-  std::vector<Point<Dim>>  g2;
-  std::vector<PetscReal>   c2;
   std::vector<PetscReal>   fit;
   bool hasFit() const { return !fit.empty(); }
   bool hasLaplacian(PetscInt i) const { return L[i] == L[i]; }
 };
 
-// Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
-// than Dim+1 non-collinear neighbours; for order 2, a singular quadratic fit) is an error naming it. Positions of ghosts must be current.
 // The monomials of the quadratic fit at offset s (in units of h): s_a, then s_a s_b for a <= b.
 template <int Dim>
 inline Eigen::Matrix<double, Stencils<Dim>::kQuadTerms, 1> QuadraticBasis(const Point<Dim> &s)
@@ -43,7 +37,17 @@ inline Eigen::Matrix<double, Stencils<Dim>::kQuadTerms, 1> QuadraticBasis(const 
   return P;
 }
 
-// With order 2 or `quadratic`, the least-squares quadratic fit is built too.
+// Index in QuadraticBasis of the monomial s_a s_a.
+template <int Dim>
+constexpr int QuadraticDiagonal(int a)
+{
+  return Dim + a * Dim - a * (a - 1) / 2;
+}
+
+// Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
+// than Dim+1 non-collinear neighbours; with the fit, a singular quadratic fit) is an error naming
+// it. With order 2 or `quadratic` the least-squares quadratic fit is built too. Positions of ghosts
+// must be current.
 template <int Dim>
 PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1, bool quadratic = false);
 

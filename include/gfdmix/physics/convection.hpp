@@ -1,4 +1,4 @@
-// Convective acceleration -(u . grad) u, for particles held fixed in space (-frame eulerian).
+// Convective acceleration -(u . grad) u, for particles held fixed in space (-eulerian).
 // In the Lagrangian frame the particles carry it by moving, so this term is not built there.
 #pragma once
 #include <gfdmix/physics/term.hpp>

@@ -1,0 +1,39 @@
+// The cavity scene's initial particles, distributed with halos, neighbour lists and stencils, for
+// tests of the pieces that act on them (PPE, shifting). Options are read from the database.
+#pragma once
+#include "test_clouds.hpp"
+#include <gfdmix/gfd/stencil.hpp>
+#include <gfdmix/scenes/cavity.hpp>
+
+namespace gfdmix::test {
+
+struct CavityCloud {
+  CavityScene      scene;
+  ParticleSet<2>   ps;
+  Decomposition<2> decomp;
+  Halo<2>          halo;
+  NeighborList     nl;
+  Stencils<2>      st;
+
+  PetscErrorCode build(MPI_Comm comm)
+  {
+    int rank, size;
+    PetscFunctionBeginUser;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    PetscCall(scene.setFromOptions(comm));
+    PetscCall(scene.registerFields(ps));
+    PetscCall(scene.createParticles(ps, rank, size));
+    const double radius = kKernelSupport * scene.smoothingLength();
+    PetscCall(decomp.setUp(comm, scene.domain(), radius));
+    PetscCall(decomp.balance(ps));
+    PetscCall(Migrate(decomp, ps));
+    PetscCall(halo.build(decomp, ps, radius));
+    PetscCall(BuildNeighborList(ps, radius, &nl));
+    PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  ~CavityCloud() { (void)halo.destroy(); }
+};
+
+} // namespace gfdmix::test
