@@ -32,6 +32,7 @@ gfdmix_add_test(NAME decomposition SOURCES unit/test_decomposition.cpp RANKS 1 2
 gfdmix_add_test(NAME neighbor_list SOURCES unit/test_neighbor_list.cpp RANKS 1 2 LABELS unit)
 gfdmix_add_test(NAME gfd_operators SOURCES unit/test_gfd_operators.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME shifting SOURCES unit/test_shifting.cpp RANKS 1 2 LABELS numerics)
+gfdmix_add_test(NAME wall_mirror SOURCES unit/test_wall_mirror.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
 gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 600)
 gfdmix_add_test(NAME cavity_run SOURCES unit/test_cavity_run.cpp RANKS 1 2 LABELS cases TIMEOUT 300)
@@ -44,7 +45,8 @@ include(cases.cmake)
 
 # Accuracy against published data: the shipped Re = 100 case at dx = 0.05 run to t = 30 on 2 ranks,
 # scored against Ghia et al. (1982) through the XDMF by tools/cavity_centerlines.py. The score moves
-# with round-off: 2.42 % in the study run, 3.08 % after a change of the code at round-off level
+# with round-off: 2.42 % in the study run, 3.08 % after a change of the code at round-off level, with
+# the renormalised projection gradient; 2.45 % (2.2-2.8 % over t = 20-30) with the fit gradient
 # (docs/cavity_results.md). The bound, 4 %, is above that spread and below the 5.57 % of the old
 # wall-particle shifting, which it is there to catch. About 40 s.
 if(GFDMIX_IO_PYTHON)

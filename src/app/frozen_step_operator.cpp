@@ -10,7 +10,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   PetscFunctionBeginUser;
   xBuilt_.clear(); // force a rebuild so the lists match the current positions
   PetscCall(updateNeighbours());
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_));
+  PetscCall(buildStencils());
   const ParticleSet<Dim> saved = ps_;
   homogeneous_                 = true;
   // Fluid particles of this rank in gid order, and the global count and offset of their dofs.

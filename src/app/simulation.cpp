@@ -32,6 +32,12 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-speed_limit", "Stop when a particle is faster than this many reference speeds", &opt_.speedLimit, 1, Bound::Open, 1e6, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-steady_tol", "Stop when |dKE/dt|/KE over the last second falls below this (0: never)", &opt_.steadyTol, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeInt("-gfd_order", "Consistency order of the GFD operators: 1 (the paper's renormalised eqs. 9-13) or 2 (least-squares quadratic fit)", &opt_.gfdOrder, 1, 2, nullptr));
+  {
+    const char *grads[] = {"renormalised", "fit"};
+    PetscInt    grad    = opt_.projectionFit ? 1 : 0;
+    PetscCall(PetscOptionsEList("-projection_gradient", "Gradient of the projection (velocity correction, PPE divergence and wall rows): renormalised (eq. 9) or from the quadratic least-squares fit; the PPE Laplacian stays eq. 13", "gfdmix", grads, 2, grads[grad], &grad, nullptr));
+    opt_.projectionFit = grad == 1 ? PETSC_TRUE : PETSC_FALSE;
+  }
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
   PetscOptionsEnd();
 
@@ -125,6 +131,16 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
       if (!ps_.field(f).constant) changing.push_back(f);
     PetscCall(halo_.refresh(ps_, changing));
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Simulation<Dim>::buildStencils()
+{
+  PetscFunctionBeginUser;
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit));
+  st_.gradientFromFit = opt_.projectionFit;
+  PetscCall(checkStencils());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -364,8 +380,7 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(updateNeighbours());
   good_     = ps_;
   goodT_    = t_;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit()));
-  PetscCall(checkStencils());
+  PetscCall(buildStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCall(diagnose(0));

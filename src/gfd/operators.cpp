@@ -33,7 +33,7 @@ void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector
   g.resize(nl.rowSize(i));
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
-    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 || st_.gradientFromFit ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
   }
 }
 

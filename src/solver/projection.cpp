@@ -112,6 +112,7 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
   PetscCheck(!(gamma && st.order == 2), comm_, PETSC_ERR_SUP, "-gfd_order 2 has no density-weighted PPE operator (eq. 22) yet; use -gfd_order 1");
+  PetscCheck(!(gamma && st.gradientFromFit), comm_, PETSC_ERR_SUP, "-projection_gradient fit has no density-weighted form (eq. 14) yet; use -projection_gradient renormalised");
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();

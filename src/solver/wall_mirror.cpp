@@ -1,6 +1,7 @@
 // Mirrored dummy velocities (see wall_mirror.hpp).
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/gfd/stencil.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
 #include <algorithm>
 #include <array>
@@ -15,6 +16,10 @@ PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
   comm_ = comm;
   PetscOptionsBegin(comm, nullptr, "Dummy-particle velocities", "gfdmix");
   PetscCall(PetscOptionsBool("-dummy_mirror", "Dummies carry the mirrored velocity 2 u_w - u(x_mirror) (else the wall velocity)", "gfdmix", mirror_, &mirror_, nullptr));
+  const char *fits[] = {"linear", "quadratic"};
+  PetscInt    fit    = quadratic_ ? 1 : 0;
+  PetscCall(PetscOptionsEList("-dummy_mirror_fit", "MLS fit giving u(x_mirror): linear, or quadratic (exact for the curvature of a wall boundary layer)", "gfdmix", fits, 2, fits[fit], &fit, nullptr));
+  quadratic_ = fit == 1;
   PetscCall(PetscOptionsBool("-dummy_mirror_ppe", "The PPE divergence sees the mirrored dummy velocities (else the wall velocity)", "gfdmix", ppe_, &ppe_, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -99,9 +104,24 @@ PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, dou
     wallValues(ps, u, homogeneous);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  // Linear MLS around x_m with the basis p = (1, (x_j - x_m)/h): moments M = sum w p p^T (m x m)
-  // and b = sum w p u_j^T (m x Dim), from owned fluid and wall particles, summed over ranks.
-  constexpr int  m = Dim + 1, stride = m * m + m * Dim;
+  std::vector<double> fit;
+  PetscCall(fitAtMirrors(ps, u, &fit));
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
+    const double *f = &fit[static_cast<size_t>(slot_.at(ps.gid[i])) * Dim];
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (homogeneous ? 0.0 : 2 * ps.data(wallVel_)[i * Dim + d]) - f[d];
+  }
+  PetscCall(halo.refreshReals(u, Dim));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit) const
+{
+  PetscFunctionBeginUser;
+  // MLS around x_m with the basis p = (1, s, [s_a s_b]), s = (x_j - x_m)/h: moments M = sum w p p^T
+  // (m x m) and b = sum w p u_j^T (m x Dim), from owned fluid and wall particles, summed over ranks.
+  const int      m = quadratic_ ? 1 + Stencils<Dim>::kQuadTerms : Dim + 1, stride = m * m + m * Dim;
   const double   support = kKernelSupport * h_;
   const PetscInt nd      = static_cast<PetscInt>(xm_.size());
   std::vector<double> acc(static_cast<size_t>(nd) * stride, 0.0);
@@ -129,8 +149,9 @@ PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, dou
         const Point<Dim> r = (ps.x[j] - xm_[s]) / h_;
         const double     w = QuinticKernel(r.norm());
         if (w <= 0) continue;
-        double p[m] = {1.0};
-        for (int d = 0; d < Dim; ++d) p[d + 1] = r[d];
+        double p[1 + Stencils<Dim>::kQuadTerms] = {1.0};
+        const auto q = QuadraticBasis<Dim>(r);
+        for (int t = 1; t < m; ++t) p[t] = q[t - 1];
         double *a = &acc[static_cast<size_t>(s) * stride];
         for (int x = 0; x < m; ++x) {
           for (int y = 0; y < m; ++y) a[x * m + y] += w * p[x] * p[y];
@@ -140,20 +161,20 @@ PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, dou
     }
   }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
+  fit->assign(static_cast<size_t>(nd) * Dim, 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const auto it = slot_.find(ps.gid[i]);
     PetscCheck(it != slot_.end(), PETSC_COMM_SELF, PETSC_ERR_PLIB, "Dummy gid %" PetscInt_FMT " has no mirror point", ps.gid[i]);
-    const double                           *a = &acc[static_cast<size_t>(it->second) * stride];
-    const Eigen::Matrix<double, m, m>       M = Eigen::Map<const Eigen::Matrix<double, m, m, Eigen::RowMajor>>(a);
-    const Eigen::Matrix<double, m, Dim>     B = Eigen::Map<const Eigen::Matrix<double, m, Dim, Eigen::RowMajor>>(a + m * m);
-    const double                            scale = M.trace() / m;
+    const double         *a = &acc[static_cast<size_t>(it->second) * stride];
+    const Eigen::MatrixXd M = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a, m, m);
+    const Eigen::MatrixXd B = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a + m * m, m, Dim);
+    const double          scale = M.trace() / m;
     PetscCheck(scale > 0 && M.determinant() / std::pow(scale, m) > 1e-10, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
                "Singular mirror fit for dummy gid %" PetscInt_FMT ": too few fluid or wall particles within 3h of its mirror point", ps.gid[i]);
-    const Eigen::Matrix<double, m, Dim> coef = M.ldlt().solve(B);
-    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (homogeneous ? 0.0 : 2 * ps.data(wallVel_)[i * Dim + d]) - coef(0, d);
+    const Eigen::MatrixXd coef = M.ldlt().solve(B);
+    for (int d = 0; d < Dim; ++d) (*fit)[static_cast<size_t>(it->second) * Dim + d] = coef(0, d);
   }
-  PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -4,6 +4,7 @@
 #include "test_clouds.hpp"
 #include <gfdmix/gfd/stencil.hpp>
 #include <gfdmix/scenes/cavity.hpp>
+#include <type_traits>
 
 namespace gfdmix::test {
 
@@ -15,7 +16,9 @@ struct CavityCloud {
   NeighborList     nl;
   Stencils<2>      st;
 
-  PetscErrorCode build(MPI_Comm comm)
+  // extraFields registers fields of other units (called before the particles are created).
+  template <typename Register = std::nullptr_t>
+  PetscErrorCode build(MPI_Comm comm, Register extraFields = nullptr)
   {
     int rank, size;
     PetscFunctionBeginUser;
@@ -23,6 +26,7 @@ struct CavityCloud {
     PetscCallMPI(MPI_Comm_size(comm, &size));
     PetscCall(scene.setFromOptions(comm));
     PetscCall(scene.registerFields(ps));
+    if constexpr (!std::is_same_v<Register, std::nullptr_t>) PetscCall(extraFields(ps));
     PetscCall(scene.createParticles(ps, rank, size));
     const double radius = kKernelSupport * scene.smoothingLength();
     PetscCall(decomp.setUp(comm, scene.domain(), radius));

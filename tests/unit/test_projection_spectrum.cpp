@@ -1,6 +1,7 @@
 // Frozen-particle stability of the projection scheme (method notes section 2b): the spectral
 // radius of the whole step S = P (I + dt nu L) must not exceed 1 at Re = 100 and Re = 1000, on a
-// regular lattice, a jittered cloud and a particle set taken from a running Re = 1000 cavity.
+// regular lattice, a jittered cloud and a particle set taken from a running Re = 1000 cavity, with
+// either projection gradient (-projection_gradient).
 // The projection P alone is reported (it exceeds 1 slightly next to walls; viscosity bounds S).
 #include <gfdmix/app/simulation.hpp>
 #include <gtest/gtest.h>
@@ -58,3 +59,7 @@ TEST(ProjectionSpectrum, RegularLattice) { CheckSet("", 0); }
 TEST(ProjectionSpectrum, JitteredCloud) { CheckSet("-jitter 0.2", 0); }
 // Particles after 150 steps (t = 3) of the moving cavity: the disorder a real run produces.
 TEST(ProjectionSpectrum, ParticlesFromARun) { CheckSet("", 150); }
+// The same with the paper's renormalised projection gradient (eq. 9) instead of the default fit.
+TEST(ProjectionSpectrum, RenormalisedGradientRegularLattice) { CheckSet("-projection_gradient renormalised", 0); }
+TEST(ProjectionSpectrum, RenormalisedGradientJitteredCloud) { CheckSet("-projection_gradient renormalised -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, RenormalisedGradientParticlesFromARun) { CheckSet("-projection_gradient renormalised", 150); }

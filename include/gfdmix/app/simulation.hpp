@@ -19,6 +19,7 @@ struct RunOptions {
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
   PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
+  PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
 };
 
 // Diagnostics of one step, for the progress line and the tests.
@@ -51,6 +52,7 @@ public:
 
 private:
   PetscErrorCode updateNeighbours();
+  PetscErrorCode buildStencils();
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
   PetscErrorCode advectAndShift(PetscReal dt);

@@ -1,8 +1,10 @@
 // Antisymmetric (mirrored) dummy velocities for no-slip walls: u_d = 2 u_w - u(x_m), with x_m the
-// scene's mirror image of dummy d inside the fluid and u(x_m) a kernel-weighted linear MLS fit of
-// the fluid and wall particles around x_m. Dummies that carry the plain wall velocity put a kink in
-// the velocity behind the wall, which biases the viscous Laplacian at the first fluid layers by
-// O(nu |du/dn| / dx) and weakens the wall shear (the lid drives too little).
+// scene's mirror image of dummy d inside the fluid and u(x_m) a kernel-weighted linear (default) or
+// quadratic (-dummy_mirror_fit) MLS fit of the fluid and wall particles around x_m. Dummies that
+// carry the plain wall velocity put a kink in the velocity behind the wall, which biases the viscous
+// Laplacian at the first fluid layers by O(nu |du/dn| / dx) and weakens the wall shear (the lid
+// drives too little). The linear fit misses the profile's curvature by O(h^2 u''); the quadratic fit
+// does not, but measured on the cavity it is not more accurate (docs/cavity_results.md).
 //
 // Parallel: x_m can lie farther from d than the halo reaches (4 dx for the outer layer, 5.7 dx at a
 // corner), so every rank adds its owned particles' contributions to the MLS moments of all mirror
@@ -33,8 +35,12 @@ public:
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
 private:
+  // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
+  PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit) const;
+
   MPI_Comm                               comm_ = MPI_COMM_NULL;
   PetscBool                              mirror_ = PETSC_TRUE, ppe_ = PETSC_TRUE;
+  bool                                   quadratic_ = false; // quadratic MLS at the mirror point
   int                                    wallVel_ = -1;
   PetscReal                              h_ = 0;
   std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot
