@@ -27,7 +27,7 @@ import xdmf_reader  # noqa: E402
 
 def corner_sources(snapshot, corner):
     kind = np.asarray(snapshot.attributes["kind"]).ravel()
-    fluid = kind == 0
+    fluid = kind == cavity_centerlines.KINDS_USED[0]
     div = np.asarray(snapshot.attributes["divergence"]).ravel()
     x, y = snapshot.position[:, 0], snapshot.position[:, 1]
     dv = 1.0 / fluid.sum()  # the particles share the unit cavity

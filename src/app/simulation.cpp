@@ -139,7 +139,7 @@ PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
   PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit));
-  st_.gradientFromFit = opt_.projectionFit;
+  st_.gradientFromFit = st_.gradientFromFit || opt_.projectionFit;
   PetscCall(checkStencils());
   PetscFunctionReturn(PETSC_SUCCESS);
 }

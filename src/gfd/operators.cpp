@@ -8,7 +8,7 @@ static inline double HarmonicMean(const double *gamma, PetscInt i, PetscInt j)
   return gamma ? 2 * gamma[i] * gamma[j] / (gamma[i] + gamma[j]) : 1.0;
 }
 
-// Order 2: gradient and Laplacian weights of neighbour entry k from the quadratic fit (the
+// Gradient and Laplacian weights of neighbour entry k from the quadratic fit (the
 // operators' gradient uses (f_i - f_j), hence the sign).
 template <int Dim>
 static Point<Dim> FitGradient(const Stencils<Dim> &st, PetscInt k)
@@ -33,7 +33,7 @@ void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector
   g.resize(nl.rowSize(i));
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
-    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 || st_.gradientFromFit ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.gradientFromFit ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
   }
 }
 

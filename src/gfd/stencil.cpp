@@ -48,7 +48,8 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   st->B.resize(n);
   st->o.resize(n);
   st->L.resize(n);
-  st->order = order;
+  st->order           = order;
+  st->gradientFromFit = order == 2;
   quadratic = quadratic || order == 2;
   st->fit.resize(quadratic ? nl.index.size() * Stencils<Dim>::kQuadTerms : 0);
   for (PetscInt i = 0; i < n; ++i) {

@@ -20,7 +20,8 @@ struct Stencils {
   // With order 2 the operators take their gradient and Laplacian from it.
   static constexpr int     kQuadTerms = Dim + Dim * (Dim + 1) / 2;
   int                      order = 1;
-  // With order 1: gradient rows (and so the divergence) from the fit, the Laplacian renormalised.
+  // Gradient rows (and so the divergence) from the fit: set for order 2, or by a caller that wants
+  // the fit's gradient with the renormalised Laplacian.
   bool                     gradientFromFit = false;
   std::vector<PetscReal>   fit;
   bool hasFit() const { return !fit.empty(); }

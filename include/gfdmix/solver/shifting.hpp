@@ -27,12 +27,12 @@ private:
   void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
   PetscBool mirror_ = PETSC_TRUE; // wall particles at dx/2 would push the first fluid row off the wall (docs/walls.md)
   PetscInt  correction_ = 2; // first order makes the result depend strongly on C (docs/cavity_results.md)
-  PetscReal coeff_ = 0.1, cap_ = 0.2;
+  PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
   // Per-step work arrays, kept so the time loop does not allocate them again.
   mutable struct {
     std::vector<Point<Dim>> acting;
     std::vector<double>     grad, f, shifted;
-  } work_; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
+  } work_;
 };
 
 } // namespace gfdmix
