@@ -21,6 +21,7 @@ add_library(gfdmix_core
   src/gfd/stencil.cpp
   src/gfd/operators.cpp
   src/io/snapshot_writer.cpp
+  src/io/snapshot_reader.cpp
   src/io/xdmf_series.cpp
   src/physics/viscosity.cpp
   src/physics/convection.cpp
@@ -28,6 +29,7 @@ add_library(gfdmix_core
   src/physics/term_registry.cpp
   src/scenes/cavity.cpp
   src/scenes/scene_registry.cpp
+  src/solver/exact_rows.cpp
   src/solver/projection.cpp
   src/solver/time_step.cpp
   src/solver/shifting.cpp

@@ -4,7 +4,7 @@
 #include <gfdmix/core/options.hpp>
 #include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/parallel/migrate.hpp>
-#include <gfdmix/io/snapshot_writer.hpp>
+#include <gfdmix/io/snapshot_reader.hpp>
 #include <cmath>
 
 namespace gfdmix {
@@ -21,6 +21,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCallMPI(MPI_Comm_size(comm, &size_));
   PetscOptionsBegin(comm, nullptr, "gfdmix run control", "gfdmix");
   PetscCall(PetscOptionsString("-scene", "Scene to run", "gfdmix", opt_.scene, opt_.scene, sizeof(opt_.scene), nullptr));
+  PetscCall(PetscOptionsString("-restart", "Continue from this snapshot file, or from the newest snapshot of this output folder", "gfdmix", opt_.restart, opt_.restart, sizeof(opt_.restart), nullptr));
   PetscCall(PetscOptionsString("-output_dir", "Folder for snapshots and the XDMF series", "gfdmix", opt_.outputDir, opt_.outputDir, sizeof(opt_.outputDir), nullptr));
   PetscCall(GfdOptionsRangeReal("-t_end", "Simulated end time [s]", &opt_.tEnd, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-output_interval", "Simulated time between snapshots [s]", &opt_.outputInterval, 0, Bound::Open, 1e9, Bound::Closed, nullptr));
@@ -64,11 +65,13 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(timeStep_.setFromOptions(comm));
   PetscCall(shifting_.setFromOptions(comm));
   PetscCall(ppe_.setUp(comm));
+  PetscCall(exact_.setFromOptions(comm));
   if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
   PetscCall(EnsureOutputDir(comm, opt_.outputDir));
 
   PetscCall(scene_->createParticles(ps_, rank_, size_));
   PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_));
+  if (opt_.restart[0]) PetscCall(restart());
   PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));
   PetscCall(decomp_.balance(ps_));
   PetscCall(Migrate(decomp_, ps_));
@@ -89,6 +92,22 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(PCGetType(pc, &pt));
   PetscCall(PetscPrintf(comm, "\nPPE solver: KSP %s, PC %s, warm start %s; output to %s\n", kt, pt, ppe_.warmStart() ? "on" : "off", opt_.outputDir));
   PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Continues a run: the scene has created its particles (walls, dummies and their constant fields);
+// the snapshot supplies positions, velocities, pressures, the step and the time. The XDMF series of
+// the output folder is reloaded so it goes on from the restart time.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::restart()
+{
+  std::string file;
+  PetscFunctionBeginUser;
+  PetscCall(ResolveRestartFile(opt_.restart, &file));
+  PetscCall(ReadSnapshot<Dim>(comm_, file, ps_, &stepCount_, &t_));
+  PetscCall(xdmf_.load(opt_.outputDir));
+  tStart_ = t_;
+  PetscCall(PetscPrintf(comm_, "Restart from %s: step %" PetscInt_FMT ", t = %g\n", file.c_str(), stepCount_, (double)t_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -176,7 +195,15 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(GetLogEvents(&ev));
   const PetscInt    n = ps_.numOwned();
   GfdOperators<Dim> op(ps_, st_);
-  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_));
+  if (exact_.active()) {
+    const int uw = ps_.fieldIndex("wall_velocity");
+    PetscCheck(uw >= 0, comm_, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
+    PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
+    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(uw), rebuilt_));
+    PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+    if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
+  }
+  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_, &exact_));
   // Right-hand side div(u*)/dt on Laplacian rows. Wall rows see only their fluid neighbours: the
   // velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source.
   rhs_.resize(n);
@@ -424,7 +451,7 @@ PetscErrorCode Simulation<Dim>::monitor(bool force)
   PetscFunctionBeginUser;
   if (!force && stepCount_ % opt_.monitorInterval) PetscFunctionReturn(PETSC_SUCCESS);
   const PetscReal elapsed = MPI_Wtime() - wallStart_;
-  const PetscReal eta     = t_ > 0 ? elapsed * (opt_.tEnd - t_) / t_ : 0;
+  const PetscReal eta     = t_ > tStart_ ? elapsed * (opt_.tEnd - t_) / (t_ - tStart_) : 0;
   char            rate[32] = "-";
   if (report_.keRate >= 0) PetscCall(PetscSNPrintf(rate, sizeof(rate), "%.2e", (double)report_.keRate));
   PetscCall(PetscPrintf(comm_,
@@ -441,7 +468,8 @@ PetscErrorCode Simulation<Dim>::run()
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
   wallStart_  = MPI_Wtime();
-  nextOutput_ = t_ + opt_.outputInterval;
+  // Output times stay multiples of the interval across a restart.
+  nextOutput_ = (std::floor(t_ / opt_.outputInterval * (1 + 1e-12)) + 1) * opt_.outputInterval;
   PetscCall(writeOutput());
   PetscCall(PetscLogStagePush(ev->timeLoop));
   const char *why = "t_end reached";
@@ -503,6 +531,7 @@ PetscErrorCode Simulation<Dim>::destroy()
 {
   PetscFunctionBeginUser;
   PetscCall(ppe_.destroy());
+  PetscCall(exact_.destroy());
   PetscCall(halo_.destroy());
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -2,7 +2,7 @@
 // slice of each dataset, in collective transfers, so the file is one global array per quantity.
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/io/snapshot_writer.hpp>
-#include <hdf5.h>
+#include "h5_id.hpp"
 #include <cctype>
 #include <cerrno>
 #include <cstdint>
@@ -15,27 +15,6 @@
 
 namespace gfdmix {
 namespace {
-
-// Closes an HDF5 handle on scope exit, so the early returns of PetscCheck leak nothing.
-class H5Id {
-public:
-  H5Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  H5Id(const H5Id &)            = delete;
-  H5Id &operator=(const H5Id &) = delete;
-  ~H5Id() { release(); }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-  herr_t release()
-  {
-    const herr_t e = id_ >= 0 ? close_(id_) : 0;
-    id_            = -1;
-    return e;
-  }
-
-private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
 
 // This rank's rows [offset, offset + count) of the N = total rows of every dataset.
 struct Slab {
@@ -86,13 +65,6 @@ PetscErrorCode WriteAttr(hid_t file, const std::string &path, const char *name, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Components a field has in the file: a Dim-vector is padded to 3 so 2D and 3D files look alike.
-template <int Dim>
-int WrittenComponents(int ncomp)
-{
-  return ncomp == Dim && Dim < 3 ? 3 : ncomp;
-}
-
 // Collective: writes the complete file at `path` and closes it.
 template <int Dim>
 PetscErrorCode WriteFile(MPI_Comm comm, const std::string &path, PetscInt step, PetscReal time, const ParticleSet<Dim> &ps, const std::vector<int> &out,
@@ -136,7 +108,7 @@ PetscErrorCode WriteFile(MPI_Comm comm, const std::string &path, PetscInt step, 
   PetscCall(WriteRows(file.get(), dxpl.get(), path, "connectivity", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, slab, conn.data()));
   for (int f : out) {
     const Field &fld = ps.field(f);
-    const int wc = WrittenComponents<Dim>(fld.ncomp);
+    const int wc = SnapshotComponents<Dim>(fld.ncomp);
     const double *src = fld.v.data();
     if (wc != fld.ncomp) {
       for (size_t i = 0; i < n; ++i)
@@ -205,7 +177,7 @@ PetscErrorCode WriteSnapshot(MPI_Comm comm, const std::string &dir, PetscInt ste
                "Output field name '%s' cannot be a snapshot dataset: use [A-Za-z0-9_.-], not starting with '.', and not position/gid/kind/connectivity",
                fld.name.c_str());
     out.push_back(f);
-    res.fields.push_back({fld.name, WrittenComponents<Dim>(fld.ncomp)});
+    res.fields.push_back({fld.name, SnapshotComponents<Dim>(fld.ncomp)});
   }
   PetscCall(EnsureOutputDir(comm, dir));
   PetscCallMPI(MPI_Comm_rank(comm, &rank));

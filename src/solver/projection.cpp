@@ -80,7 +80,7 @@ PetscErrorCode Projection<Dim>::pinnedRow(const ParticleSet<Dim> &ps, const std:
 }
 
 template <int Dim>
-PetscErrorCode Projection<Dim>::createMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st)
+PetscErrorCode Projection<Dim>::createMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const ExactRows<Dim> *exact)
 {
   PetscFunctionBeginUser;
   PetscCall(MatDestroy(&A0_));
@@ -90,6 +90,21 @@ PetscErrorCode Projection<Dim>::createMatrix(const ParticleSet<Dim> &ps, const S
   std::vector<PetscInt> nd, no;
   st.nl->countOwnedGhost(n, nd, no);
   for (auto &v : nd) v += 1; // the diagonal
+  if (exact) {
+    // Exact rows have the two-hop structure of E (which holds the diagonal).
+    Mat      E = exact->product();
+    PetscInt lo, hi, ncols;
+    const PetscInt *cols;
+    PetscCall(MatGetOwnershipRangeColumn(E, &lo, &hi));
+    for (PetscInt i = 0; i < n; ++i) {
+      if (!exact->selected(i)) continue;
+      PetscInt row = lo + i;
+      PetscCall(MatGetRow(E, row, &ncols, &cols, nullptr));
+      nd[i] = no[i] = 0;
+      for (PetscInt c = 0; c < ncols; ++c) (cols[c] >= lo && cols[c] < hi ? nd[i] : no[i])++;
+      PetscCall(MatRestoreRow(E, row, &ncols, &cols, nullptr));
+    }
+  }
   PetscCall(MatCreate(comm_, &A0_));
   PetscCall(PetscObjectSetName((PetscObject)A0_, "ppe_matrix"));
   PetscCall(MatSetSizes(A0_, n, n, PETSC_DETERMINE, PETSC_DETERMINE));
@@ -105,7 +120,7 @@ PetscErrorCode Projection<Dim>::createMatrix(const ParticleSet<Dim> &ps, const S
 
 template <int Dim>
 PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex,
-                                         int normal, const double *gamma, PetscInt pinnedGid, bool structureChanged)
+                                         int normal, const double *gamma, PetscInt pinnedGid, bool structureChanged, const ExactRows<Dim> *exact)
 {
   const LogEvents *ev;
   PetscInt         pinned;
@@ -113,17 +128,23 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   PetscCall(GetLogEvents(&ev));
   PetscCheck(!(gamma && st.order == 2), comm_, PETSC_ERR_SUP, "-gfd_order 2 has no density-weighted PPE operator (eq. 22) yet; use -gfd_order 1");
   PetscCheck(!(gamma && st.gradientFromFit), comm_, PETSC_ERR_SUP, "-projection_gradient fit has no density-weighted form (eq. 14) yet; use -projection_gradient renormalised");
+  if (exact && !exact->active()) exact = nullptr;
+  PetscCheck(!(gamma && exact), comm_, PETSC_ERR_SUP, "-ppe_exact_rows has no density-weighted form yet; use -ppe_exact_rows none");
   PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
   PetscCall(pinnedRow(ps, rowIndex, pinnedGid, &pinned));
   const bool fresh = structureChanged || !A0_ || nLocal_ != ps.numOwned();
   if (A0_ && nLocal_ != ps.numOwned()) PetscCall(createSolvers()); // migration changed the local size
-  if (fresh) PetscCall(createMatrix(ps, st));
+  if (fresh) PetscCall(createMatrix(ps, st, exact));
   const NeighborList      &nl = *st.nl;
   std::vector<PetscInt>    cols;
   std::vector<PetscScalar> vals;
   std::vector<double>      c;
   std::vector<Point<Dim>>  g;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (exact && exact->selected(i)) {
+      PetscCall(copyExactRow(*exact, rowIndex[i]));
+      continue;
+    }
     const PetscInt m = nl.rowSize(i);
     cols.assign(m + 1, 0);
     vals.assign(m + 1, 0.0);
@@ -175,6 +196,19 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
   if (fresh) PetscCall(VecZeroEntries(q_));
   PetscCall(KSPSetOperators(ksp_, A_, A_));
   PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode Projection<Dim>::copyExactRow(const ExactRows<Dim> &exact, PetscInt row)
+{
+  PetscInt           ncols;
+  const PetscInt    *cols;
+  const PetscScalar *vals;
+  PetscFunctionBeginUser;
+  PetscCall(MatGetRow(exact.product(), row, &ncols, &cols, &vals));
+  PetscCall(MatSetValues(A0_, 1, &row, ncols, cols, vals, INSERT_VALUES));
+  PetscCall(MatRestoreRow(exact.product(), row, &ncols, &cols, &vals));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -76,3 +76,34 @@ TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
   EXPECT_LT(glob[2], 0.5);
   ASSERT_EQ(sim.destroy(), 0);
 }
+
+// -ppe_exact_rows: on its rows the PPE is the product of the divergence and gradient the step uses,
+// so the divergence after the correction there is the uniform compatibility source times dt, at
+// the fluid particles next to the lid corners where the default leaves about 5 (U / dx = 20).
+TEST(CavityRun, ExactRowsRemoveTheCornerDivergence)
+{
+  double corner[2];
+  for (int exact = 0; exact < 2; ++exact) {
+    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
+    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
+    if (exact) PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, "-ppe_exact_rows wall_jumps"));
+    Simulation<2> sim;
+    ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+    for (int s = 0; s < 5; ++s) ASSERT_EQ(sim.step(), 0);
+    const auto &ps  = sim.particles();
+    const int   div = ps.fieldIndex("divergence");
+    double      loc = 0;
+    for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+      const double dc = std::min((ps.x[i] - Point<2>(0, 1)).norm(), (ps.x[i] - Point<2>(1, 1)).norm());
+      if (isFluid(ps.kind[i]) && dc < 0.05) loc = std::max(loc, std::abs(ps.data(div)[i]));
+    }
+    MPI_Allreduce(&loc, &corner[exact], 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    const double source = std::abs(sim.lastReport().ppe.source) * sim.lastReport().dt;
+    PetscPrintf(PETSC_COMM_WORLD, "exact rows %s: max |div u| at the lid-corner particles %.6e (|source| dt %.6e)\n", exact ? "on" : "off", corner[exact], source);
+    if (exact) {
+      EXPECT_NEAR(corner[exact], source, 1e-7) << "div u = -source dt on exact rows, to the KSP tolerance";
+    }
+    ASSERT_EQ(sim.destroy(), 0);
+  }
+  EXPECT_GT(corner[0], 1.0) << "the default leaves an O(U/dx) divergence there";
+}

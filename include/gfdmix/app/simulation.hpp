@@ -16,6 +16,7 @@ namespace gfdmix {
 struct RunOptions {
   char      scene[64]     = "cavity";
   char      outputDir[PETSC_MAX_PATH_LEN] = "output";
+  char      restart[PETSC_MAX_PATH_LEN]   = ""; // snapshot file or output folder to continue from
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
   PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
@@ -64,6 +65,7 @@ private:
   PetscErrorCode monitor(bool force);
   PetscErrorCode fail(PetscInt gid, const char *what);
   PetscErrorCode countParticles(PetscInt counts[3]) const;
+  PetscErrorCode restart();
 
   MPI_Comm                              comm_ = MPI_COMM_NULL;
   PetscMPIInt                           rank_ = 0, size_ = 1;
@@ -76,13 +78,14 @@ private:
   NeighborList                          nl_;
   Stencils<Dim>                         st_;
   Projection<Dim>                       ppe_;
+  ExactRows<Dim>                        exact_;
   Shifting<Dim>                         shifting_;
   WallMirror<Dim>                       mirror_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
   int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1;
-  PetscReal                             h_ = 0, support_ = 0, t_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
+  PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
   PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build

@@ -22,6 +22,13 @@ struct SnapshotInfo {
   std::vector<SnapshotField> fields;  // output fields in write order; the writer's own datasets excluded
 };
 
+// Components a field has in the file: a Dim-vector is padded to 3 so 2D and 3D files look alike.
+template <int Dim>
+constexpr int SnapshotComponents(int ncomp)
+{
+  return ncomp == Dim && Dim < 3 ? 3 : ncomp;
+}
+
 // Whether a field name can become a dataset and an XDMF attribute as is: [A-Za-z0-9_.-], not
 // starting with '.', and none of the writer's own datasets (position, gid, kind, connectivity).
 bool IsValidOutputFieldName(const std::string &name);

@@ -13,7 +13,7 @@
 // solve for q is warm-started too and converges in a few iterations once the flow develops.
 // With -ppe_constant pin, the incompatibility is left at particle k.
 #pragma once
-#include <gfdmix/gfd/operators.hpp>
+#include <gfdmix/solver/exact_rows.hpp>
 #include <petscksp.h>
 
 namespace gfdmix {
@@ -32,8 +32,9 @@ public:
   PetscErrorCode setUp(MPI_Comm comm);
   // Builds the matrix for the current stencils. rowIndex: global PPE row of every owned and ghost
   // particle. normal: field index of wall normals (dummy rows). gamma: 1/rho per particle or null.
+  // exact: rows taken from the product D_f G instead of eq. 13 (null or inactive: none).
   PetscErrorCode assemble(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex,
-                          int normal, const double *gamma, PetscInt pinnedGid, bool structureChanged);
+                          int normal, const double *gamma, PetscInt pinnedGid, bool structureChanged, const ExactRows<Dim> *exact = nullptr);
   // Solves for the pressure of owned particles; p holds the warm start on entry. rhs is ignored on
   // rows that are not Laplacian rows.
   PetscErrorCode solve(const double *rhs, double *p, SolveStats *stats);
@@ -52,7 +53,8 @@ public:
   void setWallLayers(int field, PetscInt outer) { if (innerLaplacian_) { layerField_ = field; outerLayer_ = outer; } }
 
 private:
-  PetscErrorCode createMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st);
+  PetscErrorCode createMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const ExactRows<Dim> *exact);
+  PetscErrorCode copyExactRow(const ExactRows<Dim> &exact, PetscInt row);
   PetscErrorCode solveWith(Vec rhs, Vec x, SolveStats *stats);
   PetscErrorCode createSolvers();
   PetscErrorCode pinnedRow(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, PetscInt pinnedGid, PetscInt *row) const;

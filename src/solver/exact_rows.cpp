@@ -1,0 +1,171 @@
+// Exact-projection PPE rows: E = D_f G through MatMatMult.
+#include <gfdmix/solver/exact_rows.hpp>
+#include <algorithm>
+
+namespace gfdmix {
+
+template <int Dim>
+PetscErrorCode ExactRows<Dim>::setFromOptions(MPI_Comm comm)
+{
+  const char *sets[] = {"none", "wall_jumps", "near_wall", "all"};
+  PetscInt    set    = static_cast<PetscInt>(set_);
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  PetscOptionsBegin(comm, "ppe_", "Pressure Poisson equation", "gfdmix");
+  PetscCall(PetscOptionsEList("-exact_rows", "PPE rows set to the product of the projection's divergence and gradient (exact projection there; docs/walls.md)", "gfdmix", sets, 4,
+                              sets[set], &set, nullptr));
+  PetscOptionsEnd();
+  set_ = static_cast<ExactRowSet>(set);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// A jump: two wall neighbours whose prescribed velocities differ by more than round-off.
+template <int Dim>
+bool ExactRows<Dim>::wantRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const double *uw) const
+{
+  if (!isFluid(ps.kind[i])) return false;
+  if (set_ == ExactRowSet::All) return true;
+  Point<Dim> lo = Point<Dim>::Constant(PETSC_MAX_REAL), hi = -lo;
+  bool       wall = false;
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const PetscInt j = nl.index[k];
+    if (ps.kind[j] != static_cast<int>(Kind::Wall)) continue;
+    wall = true;
+    const Point<Dim> u(uw + j * Dim);
+    lo = lo.cwiseMin(u);
+    hi = hi.cwiseMax(u);
+  }
+  if (set_ == ExactRowSet::NearWall) return wall;
+  return wall && (hi - lo).maxCoeff() > 1e-12 * std::max(1.0, std::max(hi.cwiseAbs().maxCoeff(), lo.cwiseAbs().maxCoeff()));
+}
+
+// D_f: (D_f v)_i = sum_k g_ik . (v_i - v_j(k)) over the fluid entries of v (the corrected
+// velocities); row of PPE row i, columns Dim * (PPE row) + d.
+template <int Dim>
+PetscErrorCode ExactRows<Dim>::fillDivergence(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create)
+{
+  const NeighborList     &nl = *st.nl;
+  const PetscInt          n  = ps.numOwned();
+  std::vector<Point<Dim>> g;
+  std::vector<PetscInt>   cols;
+  std::vector<PetscScalar> vals;
+  PetscFunctionBeginUser;
+  if (create) {
+    std::vector<PetscInt> nd(n, 0), no(n, 0);
+    for (PetscInt i = 0; i < n; ++i) {
+      if (!sel_[i]) continue;
+      nd[i] = Dim;
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
+        if (isFluid(ps.kind[nl.index[k]])) (nl.index[k] < n ? nd[i] : no[i]) += Dim;
+    }
+    PetscCall(MatDestroy(&D_));
+    PetscCall(MatCreateAIJ(comm_, n, Dim * n, PETSC_DETERMINE, PETSC_DETERMINE, 0, nd.data(), 0, no.data(), &D_));
+    PetscCall(MatSetOption(D_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  }
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!sel_[i]) continue;
+    op.gradientRow(i, nullptr, g);
+    Point<Dim> self = Point<Dim>::Zero();
+    cols.clear();
+    vals.clear();
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      self += g[k - nl.offset[i]];
+      if (!isFluid(ps.kind[j])) continue;
+      for (int d = 0; d < Dim; ++d) {
+        cols.push_back(Dim * rowIndex[j] + d);
+        vals.push_back(-g[k - nl.offset[i]][d]);
+      }
+    }
+    for (int d = 0; d < Dim; ++d) {
+      cols.push_back(Dim * rowIndex[i] + d);
+      vals.push_back(self[d]);
+    }
+    PetscCall(MatSetValues(D_, 1, &rowIndex[i], static_cast<PetscInt>(cols.size()), cols.data(), vals.data(), INSERT_VALUES));
+  }
+  PetscCall(MatAssemblyBegin(D_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(D_, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// G: (G p)_i = sum_k g_ik (p_i - p_j(k)) for fluid i; rows Dim * (PPE row) + d.
+template <int Dim>
+PetscErrorCode ExactRows<Dim>::fillGradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create)
+{
+  const NeighborList     &nl = *st.nl;
+  const PetscInt          n  = ps.numOwned();
+  std::vector<Point<Dim>> g;
+  std::vector<PetscInt>   cols;
+  std::vector<PetscScalar> vals;
+  PetscFunctionBeginUser;
+  if (create) {
+    std::vector<PetscInt> nd, no;
+    nl.countOwnedGhost(n, nd, no);
+    std::vector<PetscInt> rd(Dim * n, 0), ro(Dim * n, 0);
+    for (PetscInt i = 0; i < n; ++i)
+      if (isFluid(ps.kind[i]))
+        for (int d = 0; d < Dim; ++d) {
+          rd[Dim * i + d] = nd[i] + 1;
+          ro[Dim * i + d] = no[i];
+        }
+    PetscCall(MatDestroy(&G_));
+    PetscCall(MatCreateAIJ(comm_, Dim * n, n, PETSC_DETERMINE, PETSC_DETERMINE, 0, rd.data(), 0, ro.data(), &G_));
+    PetscCall(MatSetOption(G_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  }
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    op.gradientRow(i, nullptr, g);
+    const PetscInt m = nl.rowSize(i);
+    cols.assign(m + 1, rowIndex[i]);
+    for (PetscInt k = 0; k < m; ++k) cols[k + 1] = rowIndex[nl.index[nl.offset[i] + k]];
+    for (int d = 0; d < Dim; ++d) {
+      vals.assign(m + 1, 0.0);
+      for (PetscInt k = 0; k < m; ++k) {
+        vals[0] += g[k][d];
+        vals[k + 1] = -g[k][d];
+      }
+      const PetscInt row = Dim * rowIndex[i] + d;
+      PetscCall(MatSetValues(G_, 1, &row, m + 1, cols.data(), vals.data(), INSERT_VALUES));
+    }
+  }
+  PetscCall(MatAssemblyBegin(G_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(G_, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode ExactRows<Dim>::build(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex,
+                                     const double *wallVelocity, bool structureChanged)
+{
+  PetscFunctionBeginUser;
+  if (!active()) PetscFunctionReturn(PETSC_SUCCESS);
+  const bool create = structureChanged || !E_ || static_cast<PetscInt>(sel_.size()) != ps.numOwned();
+  if (create) {
+    sel_.assign(ps.numOwned(), 0);
+    PetscInt mine = 0;
+    for (PetscInt i = 0; i < ps.numOwned(); ++i) mine += (sel_[i] = wantRow(ps, *st.nl, i, wallVelocity));
+    PetscCallMPI(MPI_Allreduce(&mine, &count_, 1, MPIU_INT, MPI_SUM, comm_));
+  }
+  PetscCall(fillDivergence(ps, st, op, rowIndex, create));
+  PetscCall(fillGradient(ps, st, op, rowIndex, create));
+  if (create) {
+    PetscCall(MatDestroy(&E_));
+    PetscCall(MatMatMult(D_, G_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &E_));
+  } else PetscCall(MatMatMult(D_, G_, MAT_REUSE_MATRIX, PETSC_DEFAULT, &E_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode ExactRows<Dim>::destroy()
+{
+  PetscFunctionBeginUser;
+  PetscCall(MatDestroy(&D_));
+  PetscCall(MatDestroy(&G_));
+  PetscCall(MatDestroy(&E_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template class ExactRows<2>;
+template class ExactRows<3>;
+
+} // namespace gfdmix

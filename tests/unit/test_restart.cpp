@@ -1,0 +1,57 @@
+// Restart: a run stopped at a snapshot and continued with -restart ends where the uninterrupted run
+// ends, to round-off; the XDMF series goes on from the restart time; a snapshot of another case is
+// refused with a message instead of being read into the wrong particles.
+#include <gfdmix/app/simulation.hpp>
+#include <gfdmix/io/xdmf_series.hpp>
+#include <gtest/gtest.h>
+#include <string>
+
+using namespace gfdmix;
+
+namespace {
+
+// A fixed step, so the restarted run takes the same steps (the adaptive step reads the last
+// correction's acceleration, which a snapshot does not hold).
+const std::string kCase = "-scene cavity -re 100 -dx 0.05 -dt 0.005 -output_interval 0.1 -monitor_interval 1000 -ppe_ksp_rtol 1e-12";
+
+PetscErrorCode RunCase(const std::string &extra, std::vector<double> *state)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(nullptr));
+  PetscCall(PetscOptionsInsertString(nullptr, (kCase + " " + extra).c_str()));
+  Simulation<2> sim;
+  PetscCall(sim.setUp(PETSC_COMM_WORLD));
+  PetscCall(sim.run());
+  if (state) PetscCall(sim.gatherState(state));
+  PetscCall(sim.destroy());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+TEST(Restart, ContinuedRunEqualsUninterruptedRun)
+{
+  std::vector<double> whole, continued;
+  ASSERT_EQ(RunCase("-t_end 0.2 -output_dir test_restart_whole", &whole), 0);
+  ASSERT_EQ(RunCase("-t_end 0.1 -output_dir test_restart_split", nullptr), 0);
+  ASSERT_EQ(RunCase("-t_end 0.2 -output_dir test_restart_split -restart test_restart_split", &continued), 0);
+  ASSERT_EQ(whole.size(), continued.size());
+  double diff = 0;
+  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k]));
+  PetscPrintf(PETSC_COMM_WORLD, "max |restarted - uninterrupted| over positions, velocities, pressures at t = 0.2: %.3e\n", diff);
+  EXPECT_LT(diff, 1e-9) << "round-off only: KSP rtol is 1e-12";
+  XdmfSeries series;
+  ASSERT_EQ(series.load("test_restart_split"), 0);
+  ASSERT_EQ(series.entries().size(), 3u) << "t = 0, 0.1 (the restart) and 0.2";
+  EXPECT_NEAR(series.entries().back().time, 0.2, 1e-12);
+  EXPECT_EQ(series.entries().back().step, 40);
+}
+
+TEST(Restart, SnapshotOfAnotherCaseIsRefused)
+{
+  ASSERT_EQ(RunCase("-t_end 0.005 -output_dir test_restart_other", nullptr), 0);
+  PetscCallAbort(PETSC_COMM_WORLD, PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+  const PetscErrorCode ierr = RunCase("-t_end 0.01 -dx 0.1 -output_dir test_restart_other_dx -restart test_restart_other", nullptr);
+  PetscCallAbort(PETSC_COMM_WORLD, PetscPopErrorHandler());
+  EXPECT_EQ(ierr, PETSC_ERR_FILE_UNEXPECTED);
+}
