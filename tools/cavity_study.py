@@ -6,8 +6,11 @@ PNG plots (error against spacing, error against wall time) into docs/.
     tools/cavity_study.py                       # all cases, 2 ranks, results into docs/
     tools/cavity_study.py --cases 100:0.05:30   # Re:dx:t_end[:solver options], comma separated
     tools/cavity_study.py --reuse               # re-analyse finished runs without running them again
+    tools/cavity_study.py --reuse --resume      # also continue unfinished runs from their newest snapshot
 
-Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line.
+Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line. A run
+continued with -restart (--resume, e.g. after a wall-time limit) appends to its log, and its wall time
+is the sum over the segments (the last progress line of a segment that did not finish).
 """
 import argparse
 import os
@@ -31,6 +34,17 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_CASES = "100:0.05:30,100:0.025:30,1000:0.05:60,1000:0.025:60,1000:0.0125:60:-ppe_pc_type gamg"
 FINISHED = regex.compile(r"Run finished: (.*) at step (\d+), t = ([0-9.e+-]+), wall time ([0-9.]+) s")
 STEP = regex.compile(r"^step +(\d+) .* ppe +(\d+) it")
+WALL = regex.compile(r"\| wall ([0-9.]+) s eta")
+RESTART = regex.compile(r"^Restart from ", regex.M)
+
+
+def wall_time(log):
+    """Solver wall time summed over the segments of a log that restarts continued."""
+    total = 0.0
+    for segment in RESTART.split(log):
+        done, walls = FINISHED.search(segment), WALL.findall(segment)
+        total += float(done.group(4)) if done else (float(walls[-1]) if walls else 0.0)
+    return total
 
 
 def parse_cases(text):
@@ -41,21 +55,26 @@ def parse_cases(text):
     return cases
 
 
-def run_case(exe, re_, dx, t_end, ranks, out_root, extra, reuse):
-    """Runs one case unless a finished log exists and reuse is set; returns (output folder, log text)."""
+def run_case(exe, re_, dx, t_end, ranks, out_root, extra, reuse, resume):
+    """Runs one case unless a finished log exists and reuse is set, or continues an unfinished one from its
+    newest snapshot when resume is set; returns (output folder, log text)."""
     name = f"re{re_}_dx{dx:g}"
     out = out_root / name
     log = out_root / f"{name}.log"
-    if not (reuse and log.exists() and FINISHED.search(log.read_text())):
+    finished = log.exists() and FINISHED.search(log.read_text())
+    if not (reuse and finished):
         out_root.mkdir(parents=True, exist_ok=True)
         cmd = ["mpirun", "-n", str(ranks), str(exe), "-options_file",
                str(ROOT / "cases" / f"cavity_single_re{re_}.opts"), "-dx", f"{dx:g}", "-t_end", f"{t_end:g}",
                "-output_dir", str(out), "-monitor_interval", "500"] + extra
+        append = resume and not finished and log.exists() and (out / "gfdmix.xmf").exists()
+        if append:
+            cmd += ["-restart", str(out)]
         env = dict(os.environ)
         if os.geteuid() == 0:
             env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         print("running:", " ".join(cmd), flush=True)
-        with open(log, "w") as f:
+        with open(log, "a" if append else "w") as f:
             subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, check=False)
     return out, log.read_text()
 
@@ -65,7 +84,7 @@ def summarise(re_, dx, out, log):
     done = FINISHED.search(log)
     row = {"re": re_, "dx": dx, "finished": bool(done)}
     if done:
-        row.update(steps=int(done.group(2)), t=float(done.group(3)), wall=float(done.group(4)))
+        row.update(steps=int(done.group(2)), t=float(done.group(3)), wall=wall_time(log))
     its = [int(m.group(2)) for m in (STEP.match(line) for line in log.splitlines()) if m]
     row["ppe_its"] = sum(its) / len(its) if its else float("nan")
     xmf = out / "gfdmix.xmf"
@@ -142,11 +161,12 @@ def main(argv=None):
     p.add_argument("--docs", type=Path, default=ROOT / "docs")
     p.add_argument("--exe", type=Path, default=ROOT / "build" / "gfdmix", help="solver binary")
     p.add_argument("--reuse", action="store_true", help="analyse finished runs again without re-running them")
+    p.add_argument("--resume", action="store_true", help="continue unfinished runs from their newest snapshot (-restart)")
     p.add_argument("extra", nargs="*", help="further solver options, after --")
     args = p.parse_args(argv)
     rows = []
     for re_, dx, t_end, opts in parse_cases(args.cases):
-        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, opts + args.extra, args.reuse)
+        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, opts + args.extra, args.reuse, args.resume)
         rows.append(summarise(re_, dx, out, log))
         rows[-1]["options"] = " ".join(opts + args.extra)
         print(rows[-1], flush=True)

@@ -11,11 +11,17 @@
 // (the rows have two-hop support) without ghost stencils; its symbolic product is reused while the
 // neighbour lists are unchanged.
 //
-// Which rows (-ppe_exact_rows): none; wall_jumps (default: fluid particles whose support holds wall
+// Which rows (-ppe_exact_rows): none (default); wall_jumps (fluid particles whose support holds wall
 // particles with different prescribed velocities, i.e. the ends of a moving lid); near_wall (every
 // fluid particle that sees a wall particle); all (every fluid particle; D G has the checkerboard
 // null modes of a central difference on a lattice, kept in check only by the Laplacian rows at
 // the walls).
+//
+// Measured on the cavity, it is not the fix it looks like (docs/walls.md): the corner divergence
+// goes, but the lid jump the divergence reads there is no real source, and forcing it to zero
+// makes the system far less compatible (a 60 times larger uniform source), overdrives the vortex
+// (Re = 100: 13 % off Ghia instead of 1.2 % on the fixed lattice) and blows up at Re = 1000. Off by
+// default; kept as a diagnostic.
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 #include <petscmat.h>
