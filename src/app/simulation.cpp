@@ -220,6 +220,10 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     const bool lap = ppe_.laplacianRow(ps_, i);
     rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
   }
+  if (exact_.active() && exact_.singular() && !homogeneous_) {
+    exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(ps_.fieldIndex("wall_velocity")), &tau_);
+    for (PetscInt i = 0; i < n; ++i) rhs_[i] -= tau_[i] / dt;
+  }
   PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
   fallbacks_ += report_.ppe.fallbacks;
   if (report_.ppe.reason < 0) {

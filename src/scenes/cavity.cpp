@@ -102,6 +102,29 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// Taylor's scraper: Stokes flow in the 90-degree corner between the lid (theta = 0, sliding along
+// itself at speed U) and the side wall (theta = pi/2, at rest), psi = r f(theta) with
+// f = A sin + C theta sin + D theta cos, f(0) = 0, f'(0) = U, f(pi/2) = f'(pi/2) = 0. Local
+// coordinates: X along the lid away from the corner, Y into the fluid. Velocity is bounded but
+// discontinuous at the corner; the nearer lid end is taken.
+bool CavityScene::singularVelocity(const Point<2> &x, Point<2> *u) const
+{
+  const bool   left = x[0] < 0.5;
+  const double X = left ? x[0] : 1 - x[0], Y = 1 - x[1], r = std::hypot(X, Y);
+  if (r == 0) {
+    *u = Point<2>::Zero();
+    return true;
+  }
+  const double U = left ? 1.0 : -1.0; // the lid moves away from the left end, towards the right one
+  const double D = U / (1 - M_PI * M_PI / 4), C = D * M_PI / 2, A = -D * M_PI * M_PI / 4;
+  const double th = std::atan2(Y, X), s = std::sin(th), c = std::cos(th);
+  const double f = A * s + C * th * s + D * th * c, fp = A * c + C * (s + th * c) + D * (c - th * s);
+  const double ur = fp, ut = -f;
+  const double uX = ur * c - ut * s, uY = ur * s + ut * c;
+  *u = Point<2>(left ? uX : -uX, -uY);
+  return true;
+}
+
 PetscErrorCode CavityScene::view(MPI_Comm comm) const
 {
   PetscFunctionBeginUser;

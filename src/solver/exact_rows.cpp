@@ -1,4 +1,5 @@
 // Exact-projection PPE rows: E = D_f G through MatMatMult.
+#include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/solver/exact_rows.hpp>
 #include <algorithm>
 
@@ -14,29 +15,34 @@ PetscErrorCode ExactRows<Dim>::setFromOptions(MPI_Comm comm)
   PetscOptionsBegin(comm, "ppe_", "Pressure Poisson equation", "gfdmix");
   PetscCall(PetscOptionsEList("-exact_rows", "PPE rows set to the product of the projection's divergence and gradient (exact projection there; docs/walls.md)", "gfdmix", sets, 4,
                               sets[set], &set, nullptr));
+  PetscCall(PetscOptionsBool("-exact_singular", "Exact rows ask the divergence of the corner singular flow, not zero", "gfdmix", singular_, &singular_, nullptr));
   PetscOptionsEnd();
   set_ = static_cast<ExactRowSet>(set);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// A jump: two wall neighbours whose prescribed velocities differ by more than round-off.
+// A jump: two wall particles within the kernel support, next to each other (closer than 1.5 h), whose
+// prescribed velocities differ by more than round-off. The skin of the lists does not count, so
+// the rows do not depend on when the lists were built.
 template <int Dim>
-bool ExactRows<Dim>::wantRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const double *uw) const
+bool ExactRows<Dim>::wantRow(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscInt i, const double *uw) const
 {
   if (!isFluid(ps.kind[i])) return false;
   if (set_ == ExactRowSet::All) return true;
-  Point<Dim> lo = Point<Dim>::Constant(PETSC_MAX_REAL), hi = -lo;
-  bool       wall = false;
+  const NeighborList   &nl = *st.nl;
+  std::vector<PetscInt> walls;
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j = nl.index[k];
-    if (ps.kind[j] != static_cast<int>(Kind::Wall)) continue;
-    wall = true;
-    const Point<Dim> u(uw + j * Dim);
-    lo = lo.cwiseMin(u);
-    hi = hi.cwiseMax(u);
+    if (ps.kind[j] == static_cast<int>(Kind::Wall) && (ps.x[j] - ps.x[i]).norm() < kKernelSupport * st.h) walls.push_back(j);
   }
-  if (set_ == ExactRowSet::NearWall) return wall;
-  return wall && (hi - lo).maxCoeff() > 1e-12 * std::max(1.0, std::max(hi.cwiseAbs().maxCoeff(), lo.cwiseAbs().maxCoeff()));
+  if (set_ == ExactRowSet::NearWall) return !walls.empty();
+  for (size_t a = 0; a < walls.size(); ++a)
+    for (size_t b = a + 1; b < walls.size(); ++b) {
+      const Point<Dim> ua(uw + walls[a] * Dim), ub(uw + walls[b] * Dim);
+      const double     scale = std::max(1.0, std::max(ua.norm(), ub.norm()));
+      if ((ps.x[walls[a]] - ps.x[walls[b]]).norm() < 1.5 * st.h && (ua - ub).norm() > 1e-12 * scale) return true;
+    }
+  return false;
 }
 
 // D_f: (D_f v)_i = sum_k g_ik . (v_i - v_j(k)) over the fluid entries of v (the corrected
@@ -143,7 +149,7 @@ PetscErrorCode ExactRows<Dim>::build(const ParticleSet<Dim> &ps, const Stencils<
   if (create) {
     sel_.assign(ps.numOwned(), 0);
     PetscInt mine = 0;
-    for (PetscInt i = 0; i < ps.numOwned(); ++i) mine += (sel_[i] = wantRow(ps, *st.nl, i, wallVelocity));
+    for (PetscInt i = 0; i < ps.numOwned(); ++i) mine += (sel_[i] = wantRow(ps, st, i, wallVelocity));
     PetscCallMPI(MPI_Allreduce(&mine, &count_, 1, MPIU_INT, MPI_SUM, comm_));
   }
   PetscCall(fillDivergence(ps, st, op, rowIndex, create));
@@ -153,6 +159,31 @@ PetscErrorCode ExactRows<Dim>::build(const ParticleSet<Dim> &ps, const Stencils<
     PetscCall(MatMatMult(D_, G_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &E_));
   } else PetscCall(MatMatMult(D_, G_, MAT_REUSE_MATRIX, PETSC_DEFAULT, &E_));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+void ExactRows<Dim>::singularDivergence(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const Scene<Dim> &scene, const double *uw,
+                                        std::vector<double> *tau) const
+{
+  const NeighborList     &nl = *st.nl;
+  std::vector<Point<Dim>> g;
+  auto us = [&](PetscInt j) {
+    Point<Dim> u = Point<Dim>::Zero(), xm;
+    if (ps.kind[j] == static_cast<int>(Kind::Wall)) return Point<Dim>(uw + j * Dim);
+    if (isFluid(ps.kind[j])) {
+      scene.singularVelocity(ps.x[j], &u);
+      return u;
+    }
+    if (scene.mirrorPoint(ps.x[j], &xm) && scene.singularVelocity(xm, &u)) return Point<Dim>(2 * Point<Dim>(uw + j * Dim) - u);
+    return Point<Dim>(uw + j * Dim);
+  };
+  tau->assign(ps.numOwned(), 0.0);
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (!selected(i)) continue;
+    op.gradientRow(i, nullptr, g);
+    const Point<Dim> ui = us(i);
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) (*tau)[i] += g[k - nl.offset[i]].dot(ui - us(nl.index[k]));
+  }
 }
 
 template <int Dim>

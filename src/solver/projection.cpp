@@ -54,8 +54,13 @@ PetscErrorCode Projection<Dim>::createSolvers()
     PetscCall(KSPSetOptionsPrefix(fallback_, "ppe_fallback_"));
     PetscCall(KSPSetType(fallback_, KSPGMRES));
     PetscCall(KSPGMRESSetRestart(fallback_, 200));
-    PetscCall(KSPGetPC(fallback_, &pc));
-    PetscCall(PCSetType(pc, PCJACOBI));
+    // Same preconditioner as the main solve unless -ppe_fallback_pc_type says otherwise: Jacobi
+    // behind a GAMG-preconditioned main solve needs far more iterations at fine spacings.
+    PCType mainType;
+    PetscCall(PCGetType(pc, &mainType));
+    PC fpc;
+    PetscCall(KSPGetPC(fallback_, &fpc));
+    PetscCall(PCSetType(fpc, mainType));
     PetscReal rtol, abstol, dtol;
     PetscInt  maxit;
     PetscCall(KSPGetTolerances(ksp_, &rtol, &abstol, &dtol, &maxit));

@@ -63,3 +63,12 @@ TEST(ProjectionSpectrum, ParticlesFromARun) { CheckSet("", 150); }
 TEST(ProjectionSpectrum, RenormalisedGradientRegularLattice) { CheckSet("-projection_gradient renormalised", 0); }
 TEST(ProjectionSpectrum, RenormalisedGradientJitteredCloud) { CheckSet("-projection_gradient renormalised -jitter 0.2", 0); }
 TEST(ProjectionSpectrum, RenormalisedGradientParticlesFromARun) { CheckSet("-projection_gradient renormalised", 150); }
+// Exact PPE rows (-ppe_exact_rows, docs/walls.md) are stable on the regular lattice but not on a
+// disordered cloud: rho(S) - 1 = +2.1e-2 (Re = 100) and +0.10 (Re = 1000) with jitter 0.2, and
+// +2.1e-2 at Re = 1000 on the particles of a run; with every fluid row exact, +3.4e-3 on the lattice
+// at Re = 1000. All but the first fail, which is why the option is a diagnostic; run them with
+// --gtest_also_run_disabled_tests.
+TEST(DISABLED_ProjectionSpectrumExact, RegularLattice) { CheckSet("-ppe_exact_rows wall_jumps", 0); }
+TEST(DISABLED_ProjectionSpectrumExact, JitteredCloud) { CheckSet("-ppe_exact_rows wall_jumps -jitter 0.2", 0); }
+TEST(DISABLED_ProjectionSpectrumExact, ParticlesFromARun) { CheckSet("-ppe_exact_rows wall_jumps -ppe_exact_singular", 150); }
+TEST(DISABLED_ProjectionSpectrumExact, AllRowsRegularLattice) { CheckSet("-ppe_exact_rows all", 0); }

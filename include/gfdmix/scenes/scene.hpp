@@ -33,6 +33,9 @@ public:
   // Mirror image inside the fluid of the dummy particle at x, for mirrored (antisymmetric)
   // no-slip dummy velocities; false if the scene has none.
   virtual bool mirrorPoint(const Point<Dim> &, Point<Dim> *) const { return false; }
+  // Leading (Stokes) term of the velocity at x next to a discontinuity of the wall velocity (the
+  // ends of a moving lid), for the singular correction of the exact PPE rows; false if none.
+  virtual bool singularVelocity(const Point<Dim> &, Point<Dim> *) const { return false; }
   virtual PetscErrorCode view(MPI_Comm comm) const = 0;
 };
 

@@ -20,10 +20,14 @@
 // Measured on the cavity, it is not the fix it looks like (docs/walls.md): the corner divergence
 // goes, but the lid jump the divergence reads there is no real source, and forcing it to zero
 // makes the system far less compatible (a 60 times larger uniform source), overdrives the vortex
-// (Re = 100: 13 % off Ghia instead of 1.2 % on the fixed lattice) and blows up at Re = 1000. Off by
-// default; kept as a diagnostic.
+// (Re = 100: 13 % off Ghia instead of 1.2 % on the fixed lattice) and blows up at Re = 1000. Asking
+// instead for the divergence the stencil reads from the scene's singular corner flow
+// (-ppe_exact_singular) is the most accurate variant on the fixed lattice, but rows mixing eq. 13
+// and D G are not a projection: on a disordered cloud the frozen step amplifies (rho(S) - 1 up to
+// +0.1), so on moving particles it is unstable. Off by default; kept as a diagnostic.
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
+#include <gfdmix/scenes/scene.hpp>
 #include <petscmat.h>
 
 namespace gfdmix {
@@ -43,15 +47,22 @@ public:
   bool     selected(PetscInt i) const { return i < static_cast<PetscInt>(sel_.size()) && sel_[i]; }
   PetscInt count() const { return count_; } // selected rows, over all ranks
   Mat      product() const { return E_; }   // rows of E follow the PPE rows; only selected rows are filled
+  bool     singular() const { return singular_; }
+  // With -ppe_exact_singular: tau_i = D(u_s)_i on the selected rows (0 elsewhere), the divergence the
+  // stencil reads from the scene's singular corner flow u_s, which has none; dummies take the
+  // mirrored 2 u_w - u_s(x_m). The exact rows then ask D u = tau instead of D u = 0.
+  void     singularDivergence(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const Scene<Dim> &scene, const double *wallVelocity,
+                              std::vector<double> *tau) const;
   PetscErrorCode destroy();
 
 private:
-  bool           wantRow(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const double *wallVelocity) const;
+  bool           wantRow(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscInt i, const double *wallVelocity) const;
   PetscErrorCode fillDivergence(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create);
   PetscErrorCode fillGradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create);
 
   MPI_Comm          comm_ = MPI_COMM_NULL;
   ExactRowSet       set_  = ExactRowSet::None;
+  PetscBool         singular_ = PETSC_FALSE;
   std::vector<char> sel_;
   PetscInt          count_ = 0;
   Mat               D_ = nullptr, G_ = nullptr, E_ = nullptr;
