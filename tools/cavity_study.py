@@ -10,7 +10,8 @@ PNG plots (error against spacing, error against wall time) into docs/.
 
 Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line. A run
 continued with -restart (--resume, e.g. after a wall-time limit) appends to its log, and its wall time
-is the sum over the segments (the last progress line of a segment that did not finish).
+is the sum over the segments ("Run failed" gives a failed segment's time; for a killed one the last
+progress line counts, so the steps after it are missing from the sum).
 """
 import argparse
 import os
@@ -35,6 +36,7 @@ DEFAULT_CASES = "100:0.05:30,100:0.025:30,1000:0.05:60,1000:0.025:60,1000:0.0125
 FINISHED = regex.compile(r"Run finished: (.*) at step (\d+), t = ([0-9.e+-]+), wall time ([0-9.]+) s")
 STEP = regex.compile(r"^step +(\d+) .* ppe +(\d+) it")
 WALL = regex.compile(r"\| wall ([0-9.]+) s eta")
+FAILED = regex.compile(r"^Run failed: wall time ([0-9.]+) s", regex.M)
 RESTART = regex.compile(r"^Restart from ", regex.M)
 
 
@@ -42,8 +44,11 @@ def wall_time(log):
     """Solver wall time summed over the segments of a log that restarts continued."""
     total = 0.0
     for segment in RESTART.split(log):
-        done, walls = FINISHED.search(segment), WALL.findall(segment)
-        total += float(done.group(4)) if done else (float(walls[-1]) if walls else 0.0)
+        done, failed, walls = FINISHED.search(segment), FAILED.search(segment), WALL.findall(segment)
+        if done or failed:
+            total += float(done.group(4)) if done else float(failed.group(1))
+        else:  # killed (a wall-time limit): the last progress line
+            total += float(walls[-1]) if walls else 0.0
     return total
 
 

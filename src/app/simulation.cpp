@@ -91,6 +91,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(KSPGetPC(ppe_.ksp(), &pc));
   PetscCall(PCGetType(pc, &pt));
   PetscCall(PetscPrintf(comm, "\nPPE solver: KSP %s, PC %s, warm start %s; output to %s\n", kt, pt, ppe_.warmStart() ? "on" : "off", opt_.outputDir));
+  wallStart_ = MPI_Wtime(); // run() restarts the clock; this covers steps driven without it
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -394,6 +395,8 @@ PetscErrorCode Simulation<Dim>::fail(PetscInt gid, const char *what)
   ps_ = good_;
   t_  = goodT_;
   PetscCall(writeOutput());
+  // For logs that a restart continues: the time this segment ran (tools/cavity_study.py sums them).
+  PetscCall(PetscPrintf(comm_, "Run failed: wall time %.1f s\n", MPI_Wtime() - wallStart_));
   if (gid >= 0)
     SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
             "Run stopped at step %" PetscInt_FMT " (t = %g): %s at particle gid %" PetscInt_FMT " on rank %d near (%g, %g); the last good state (t = %g) was written to %s",
