@@ -1,5 +1,5 @@
-// Restart: a run stopped at a snapshot and continued with -restart ends where the uninterrupted run
-// ends, to round-off; the XDMF series goes on from the restart time; a snapshot of another case is
+// Restart: a run stopped at a snapshot and continued with -restart (on the same ranks, or on one
+// rank) ends where the uninterrupted run ends, to round-off; the XDMF series goes on from the restart time; a snapshot of another case is
 // refused with a message instead of being read into the wrong particles.
 #include <gfdmix/app/simulation.hpp>
 #include <gfdmix/io/xdmf_series.hpp>
@@ -14,13 +14,13 @@ namespace {
 // correction's acceleration, which a snapshot does not hold).
 const std::string kCase = "-scene cavity -re 100 -dx 0.05 -dt 0.005 -output_interval 0.1 -monitor_interval 1000 -ppe_ksp_rtol 1e-12";
 
-PetscErrorCode RunCase(const std::string &extra, std::vector<double> *state)
+PetscErrorCode RunCase(const std::string &extra, std::vector<double> *state, MPI_Comm comm = PETSC_COMM_WORLD)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(nullptr));
   PetscCall(PetscOptionsInsertString(nullptr, (kCase + " " + extra).c_str()));
   Simulation<2> sim;
-  PetscCall(sim.setUp(PETSC_COMM_WORLD));
+  PetscCall(sim.setUp(comm));
   PetscCall(sim.run());
   if (state) PetscCall(sim.gatherState(state));
   PetscCall(sim.destroy());
@@ -45,6 +45,20 @@ TEST(Restart, ContinuedRunEqualsUninterruptedRun)
   ASSERT_EQ(series.entries().size(), 3u) << "t = 0, 0.1 (the restart) and 0.2";
   EXPECT_NEAR(series.entries().back().time, 0.2, 1e-12);
   EXPECT_EQ(series.entries().back().step, 40);
+  // A snapshot written on every rank continues on one rank just as well.
+  int rank, size;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  double serial = 0;
+  if (size > 1 && rank == 0) {
+    std::vector<double> one;
+    ASSERT_EQ(RunCase("-t_end 0.2 -output_dir test_restart_serial -restart test_restart_split/snapshot_000020.h5", &one, PETSC_COMM_SELF), 0);
+    ASSERT_EQ(one.size(), whole.size());
+    for (size_t k = 0; k < whole.size(); ++k) serial = std::max(serial, std::abs(whole[k] - one[k]));
+    std::printf("max |restarted on 1 rank - uninterrupted on %d| at t = 0.2: %.3e\n", size, serial);
+  }
+  MPI_Bcast(&serial, 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  EXPECT_LT(serial, 1e-9);
 }
 
 TEST(Restart, SnapshotOfAnotherCaseIsRefused)
