@@ -1,6 +1,7 @@
 // Restart: a run stopped at a snapshot and continued with -restart (on the same ranks, or on one
-// rank) ends where the uninterrupted run ends, to round-off; the XDMF series goes on from the restart time; a snapshot of another case is
-// refused with a message instead of being read into the wrong particles.
+// rank) ends where the uninterrupted run ends, to round-off; the XDMF series goes on from the
+// restart time; a snapshot of another case is refused with a message instead of being read into
+// the wrong particles.
 #include <gfdmix/app/simulation.hpp>
 #include <gfdmix/io/xdmf_series.hpp>
 #include <gtest/gtest.h>
