@@ -12,7 +12,7 @@ PetscErrorCode ExactRows<Dim>::setFromOptions(MPI_Comm comm)
   PetscInt    set    = static_cast<PetscInt>(set_);
   PetscFunctionBeginUser;
   comm_ = comm;
-  PetscOptionsBegin(comm, "ppe_", "Pressure Poisson equation", "gfdmix");
+  PetscOptionsBegin(comm, "ppe_", "Exact PPE rows (diagnostic)", "gfdmix"); // own title: -help prints each title once
   PetscCall(PetscOptionsEList("-exact_rows", "PPE rows set to the product of the projection's divergence and gradient (exact projection there; docs/walls.md)", "gfdmix", sets, 4,
                               sets[set], &set, nullptr));
   PetscCall(PetscOptionsBool("-exact_singular", "Exact rows ask the divergence of the corner singular flow, not zero", "gfdmix", singular_, &singular_, nullptr));
