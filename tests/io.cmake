@@ -27,3 +27,12 @@ if(GFDMIX_IO_PYTHON)
 else()
   message(WARNING "No Python 3 with numpy and h5py (Debian: python3-numpy python3-h5py): xdmf_readback_np2 is not registered")
 endif()
+
+# -help and docs/options.md list the same gfdmix options (a module whose options -help does not show,
+# or an option nobody documented, fails it).
+if(GFDMIX_IO_PYTHON)
+  add_test(NAME help_lists_documented_options
+           COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_help_options.py $<TARGET_FILE:gfdmix>
+                   ${PROJECT_SOURCE_DIR}/docs/options.md ${CMAKE_CURRENT_BINARY_DIR}/help_output)
+  set_tests_properties(help_lists_documented_options PROPERTIES TIMEOUT 60 LABELS "tools;np1")
+endif()
