@@ -66,6 +66,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(shifting_.setFromOptions(comm));
   PetscCall(ppe_.setUp(comm));
   PetscCall(exact_.setFromOptions(comm));
+  wallVel_ = ps_.fieldIndex("wall_velocity");
+  PetscCheck(!exact_.active() || wallVel_ >= 0, comm, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
   if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
   PetscCall(EnsureOutputDir(comm, opt_.outputDir));
 
@@ -197,10 +199,8 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   const PetscInt    n = ps_.numOwned();
   GfdOperators<Dim> op(ps_, st_);
   if (exact_.active()) {
-    const int uw = ps_.fieldIndex("wall_velocity");
-    PetscCheck(uw >= 0, comm_, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
     PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
-    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(uw), rebuilt_));
+    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
     PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
     if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
   }
@@ -222,7 +222,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
   }
   if (exact_.active() && exact_.singular() && !homogeneous_) {
-    exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(ps_.fieldIndex("wall_velocity")), &tau_);
+    exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(wallVel_), &tau_);
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= tau_[i] / dt;
   }
   PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));

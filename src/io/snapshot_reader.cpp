@@ -35,7 +35,8 @@ PetscErrorCode ReadAttr(hid_t file, const std::string &path, const char *name, h
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// This rank's part: reads the file and fills the owned particles; *matched counts them.
+// This rank's part: reads the file and fills the owned particles; *missingGid is the first owned gid
+// the file lacks (-1: none), and the fields are then left as they were.
 template <int Dim>
 PetscErrorCode ReadLocal(const std::string &path, ParticleSet<Dim> &ps, int64_t *step, double *time, int64_t *total, PetscInt *missingGid)
 {

@@ -98,12 +98,13 @@ PetscErrorCode Projection<Dim>::createMatrix(const ParticleSet<Dim> &ps, const S
   if (exact) {
     // Exact rows have the two-hop structure of E (which holds the diagonal).
     Mat      E = exact->product();
-    PetscInt lo, hi, ncols;
+    PetscInt rlo, rhi, lo, hi, ncols;
     const PetscInt *cols;
+    PetscCall(MatGetOwnershipRange(E, &rlo, &rhi));
     PetscCall(MatGetOwnershipRangeColumn(E, &lo, &hi));
     for (PetscInt i = 0; i < n; ++i) {
       if (!exact->selected(i)) continue;
-      PetscInt row = lo + i;
+      const PetscInt row = rlo + i;
       PetscCall(MatGetRow(E, row, &ncols, &cols, nullptr));
       nd[i] = no[i] = 0;
       for (PetscInt c = 0; c < ncols; ++c) (cols[c] >= lo && cols[c] < hi ? nd[i] : no[i])++;

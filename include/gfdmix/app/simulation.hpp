@@ -84,7 +84,7 @@ private:
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
-  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1;
+  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1;
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
   PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;
