@@ -29,6 +29,7 @@ add_library(gfdmix_core
   src/physics/term_registry.cpp
   src/scenes/cavity.cpp
   src/scenes/scene_registry.cpp
+  src/solver/corner_subtraction.cpp
   src/solver/exact_rows.cpp
   src/solver/projection.cpp
   src/solver/time_step.cpp

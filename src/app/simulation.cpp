@@ -66,6 +66,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(shifting_.setFromOptions(comm));
   PetscCall(ppe_.setUp(comm));
   PetscCall(exact_.setFromOptions(comm));
+  PetscCall(corner_.setFromOptions(comm));
+  PetscCall(corner_.setUp(comm, *scene_, mirror_, scene_->termParameters().nu));
   wallVel_ = ps_.fieldIndex("wall_velocity");
   PetscCheck(!exact_.active() || wallVel_ >= 0, comm, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
   if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
@@ -180,6 +182,7 @@ PetscErrorCode Simulation<Dim>::predict(PetscReal dt)
   TermContext<Dim>  ctx{ps_, op, t_, dt};
   acc_.assign(static_cast<size_t>(n) * Dim, 0.0);
   for (auto &term : terms_) PetscCall(term->addAcceleration(ctx, ps_.data(vel_), acc_.data()));
+  if (corner_.active() && !homogeneous_) corner_.addViscous(ps_, op, acc_.data());
   ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps_.kind[i]))
@@ -225,6 +228,11 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(wallVel_), &tau_);
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= tau_[i] / dt;
   }
+  if (corner_.active() && !homogeneous_) {
+    corner_.divergence(ps_, op, &tau_);
+    for (PetscInt i = 0; i < n; ++i)
+      if (ppe_.laplacianRow(ps_, i)) rhs_[i] -= tau_[i] / dt;
+  }
   PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
   fallbacks_ += report_.ppe.fallbacks;
   if (report_.ppe.reason < 0) {
@@ -263,6 +271,10 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   GfdOperators<Dim> op(ps_, st_);
   work_.resize(n);
   op.divergence(ps_.data(vel_), work_.data());
+  if (corner_.active() && !homogeneous_) { // the corner flow's share of D(u) is not a divergence of the flow
+    corner_.divergence(ps_, op, &tau_);
+    for (PetscInt i = 0; i < n; ++i) work_[i] -= tau_[i];
+  }
   std::copy(work_.begin(), work_.end(), ps_.data(div_));
   const double vol = std::pow(scene_->spacing(), Dim);
   double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
@@ -319,7 +331,9 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
     GfdOperators<Dim>   op(ps_, st_);
     const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());
     shifting_.compute(ps_, st_, umax, dt, fluid, gap, shift_);
+    if (corner_.active()) corner_.removeFrom(ps_, *scene_, ps_.data(vel_)); // the fit corrects the smooth part only
     PetscCall(shifting_.apply(ps_, op, {vel_}, shift_));
+    if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -416,6 +430,7 @@ PetscErrorCode Simulation<Dim>::step()
   goodT_    = t_;
   PetscCall(buildStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
+  if (corner_.active()) PetscCall(corner_.sample(ps_, halo_, *scene_, mirror_));
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCall(diagnose(0));
   PetscCall(timeStep_.compute(h_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));

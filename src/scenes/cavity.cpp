@@ -104,15 +104,18 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
 
 // Taylor's scraper: Stokes flow in the 90-degree corner between the lid (theta = 0, sliding along
 // itself at speed U) and the side wall (theta = pi/2, at rest), psi = r f(theta) with
-// f = A sin + C theta sin + D theta cos, f(0) = 0, f'(0) = U, f(pi/2) = f'(pi/2) = 0. Local
-// coordinates: X along the lid away from the corner, Y into the fluid. Velocity is bounded but
-// discontinuous at the corner; the nearer lid end is taken.
-bool CavityScene::singularVelocity(const Point<2> &x, Point<2> *u) const
+// f = A sin + C theta sin + D theta cos, f(0) = 0, f'(0) = U, f(pi/2) = f'(pi/2) = 0, so
+// u_r = f', u_theta = -f, and p = -nu (f + f'')' / r = 2 nu (C sin + D cos) / r. Local coordinates:
+// X along the lid away from the corner, Y into the fluid. The velocity is bounded but discontinuous
+// at the corner, the pressure ~ 1/r; the nearer lid end is taken.
+bool CavityScene::singularFlow(const Point<2> &x, SingularFlow<2> *sf) const
 {
   const bool   left = x[0] < 0.5;
   const double X = left ? x[0] : 1 - x[0], Y = 1 - x[1], r = std::hypot(X, Y);
+  sf->corner = Point<2>(left ? 0.0 : 1.0, 1.0);
   if (r == 0) {
-    *u = Point<2>::Zero();
+    sf->u = Point<2>::Zero();
+    sf->p = 0;
     return true;
   }
   const double U = left ? 1.0 : -1.0; // the lid moves away from the left end, towards the right one
@@ -121,7 +124,8 @@ bool CavityScene::singularVelocity(const Point<2> &x, Point<2> *u) const
   const double f = A * s + C * th * s + D * th * c, fp = A * c + C * (s + th * c) + D * (c - th * s);
   const double ur = fp, ut = -f;
   const double uX = ur * c - ut * s, uY = ur * s + ut * c;
-  *u = Point<2>(left ? uX : -uX, -uY);
+  sf->u = Point<2>(left ? uX : -uX, -uY);
+  sf->p = 2.0 / re_ * (C * s + D * c) / r;
   return true;
 }
 

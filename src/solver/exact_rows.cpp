@@ -168,13 +168,14 @@ void ExactRows<Dim>::singularDivergence(const ParticleSet<Dim> &ps, const Stenci
   const NeighborList     &nl = *st.nl;
   std::vector<Point<Dim>> g;
   auto us = [&](PetscInt j) {
-    Point<Dim> u = Point<Dim>::Zero(), xm;
+    SingularFlow<Dim> sf;
+    Point<Dim>        xm;
     if (ps.kind[j] == static_cast<int>(Kind::Wall)) return Point<Dim>(uw + j * Dim);
     if (isFluid(ps.kind[j])) {
-      scene.singularVelocity(ps.x[j], &u);
-      return u;
+      scene.singularFlow(ps.x[j], &sf);
+      return sf.u;
     }
-    if (scene.mirrorPoint(ps.x[j], &xm) && scene.singularVelocity(xm, &u)) return Point<Dim>(2 * Point<Dim>(uw + j * Dim) - u);
+    if (scene.mirrorPoint(ps.x[j], &xm) && scene.singularFlow(xm, &sf)) return Point<Dim>(2 * Point<Dim>(uw + j * Dim) - sf.u);
     return Point<Dim>(uw + j * Dim);
   };
   tau->assign(ps.numOwned(), 0.0);

@@ -100,8 +100,18 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const
 {
   PetscFunctionBeginUser;
+  PetscCall(applyWith(ps, halo, u, homogeneous ? nullptr : ps.data(wallVel_)));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw) const
+{
+  PetscFunctionBeginUser;
   if (!mirror_) {
-    wallValues(ps, u, homogeneous);
+    for (PetscInt i = 0; i < ps.numTotal(); ++i)
+      if (ps.kind[i] == static_cast<int>(Kind::Dummy))
+        for (int d = 0; d < Dim; ++d) u[i * Dim + d] = uw ? uw[i * Dim + d] : 0.0;
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   std::vector<double> fit;
@@ -109,7 +119,7 @@ PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, dou
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const double *f = &fit[static_cast<size_t>(slot_.at(ps.gid[i])) * Dim];
-    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (homogeneous ? 0.0 : 2 * ps.data(wallVel_)[i * Dim + d]) - f[d];
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -9,11 +9,12 @@ namespace {
 
 const char *kCase = "-scene cavity -re 100 -dx 0.05 -shift_coeff 0.1 -ppe_ksp_rtol 1e-12 -output_dir test_cavity_run_output";
 
-PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last)
+PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last, const char *extra = "")
 {
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(nullptr));
   PetscCall(PetscOptionsInsertString(nullptr, kCase));
+  PetscCall(PetscOptionsInsertString(nullptr, extra));
   Simulation<2> sim;
   PetscCall(sim.setUp(comm));
   for (PetscInt s = 0; s < steps; ++s) PetscCall(sim.step());
@@ -25,26 +26,30 @@ PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *stat
 
 } // namespace
 
-TEST(CavityRun, DistributedEqualsSerial)
+void CheckDistributedEqualsSerial(const char *extra)
 {
   int rank;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   const PetscInt      steps = 20;
   std::vector<double> par, ser;
   StepReport          rp, rs;
-  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &par, &rp), 0);
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &par, &rp, extra), 0);
   double diff = 0;
   if (rank == 0) {
-    ASSERT_EQ(RunSteps(PETSC_COMM_SELF, steps, &ser, &rs), 0);
+    ASSERT_EQ(RunSteps(PETSC_COMM_SELF, steps, &ser, &rs, extra), 0);
     ASSERT_EQ(par.size(), ser.size()) << "same fluid particles";
     for (size_t k = 0; k < par.size(); k += 6) ASSERT_EQ(par[k], ser[k]) << "same gids in the same order";
     // gid, x, y, u, v, p per particle; the pressure is compared as it is (same reference particle).
     for (size_t k = 0; k < par.size(); ++k) diff = std::max(diff, std::abs(par[k] - ser[k]));
-    std::printf("max |distributed - serial| over positions, velocities, pressures after %d steps: %.3e\n", (int)steps, diff);
+    std::printf("[%s] max |distributed - serial| over positions, velocities, pressures after %d steps: %.3e\n", extra[0] ? extra : "default", (int)steps, diff);
   }
   MPI_Bcast(&diff, 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
   EXPECT_LT(diff, 1e-9) << "round-off only: KSP rtol is 1e-12";
 }
+
+TEST(CavityRun, DistributedEqualsSerial) { CheckDistributedEqualsSerial(""); }
+// The subtracted corner flow goes through the wall mirror's reduction over ranks and the halo.
+TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributedEqualsSerial("-singular_subtraction"); }
 
 TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
 {
@@ -106,4 +111,29 @@ TEST(CavityRun, ExactRowsRemoveTheCornerDivergence)
     ASSERT_EQ(sim.destroy(), 0);
   }
   EXPECT_GT(corner[0], 1.0) << "the default leaves an O(U/dx) divergence there";
+}
+
+// The mass source next to the upstream lid end (sum of div u dV over the 0.15 x 0.15 corner square,
+// the error that drives the first-order centre-line error; docs/cavity_results.md) with and without
+// the subtraction of the singular corner flow, after 5 steps on the fixed lattice.
+TEST(CavityRun, CornerSubtractionReducesTheCornerSource)
+{
+  double sum[2];
+  for (int sub = 0; sub < 2; ++sub) {
+    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
+    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
+    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, sub ? "-eulerian -singular_subtraction" : "-eulerian"));
+    Simulation<2> sim;
+    ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+    for (int s = 0; s < 5; ++s) ASSERT_EQ(sim.step(), 0);
+    const auto &ps  = sim.particles();
+    const int   div = ps.fieldIndex("divergence");
+    double      loc = 0;
+    for (PetscInt i = 0; i < ps.numOwned(); ++i)
+      if (isFluid(ps.kind[i]) && ps.x[i][0] < 0.15 && ps.x[i][1] > 0.85) loc += ps.data(div)[i] * 0.05 * 0.05;
+    MPI_Allreduce(&loc, &sum[sub], 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    PetscPrintf(PETSC_COMM_WORLD, "corner subtraction %s: sum of div u dV over the upper left corner square %.6e\n", sub ? "on" : "off", sum[sub]);
+    ASSERT_EQ(sim.destroy(), 0);
+  }
+  EXPECT_LT(std::abs(sum[1]), 0.5 * std::abs(sum[0]));
 }

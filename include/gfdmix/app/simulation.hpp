@@ -5,6 +5,7 @@
 #include <gfdmix/io/xdmf_series.hpp>
 #include <gfdmix/parallel/halo.hpp>
 #include <gfdmix/scenes/scene.hpp>
+#include <gfdmix/solver/corner_subtraction.hpp>
 #include <gfdmix/solver/projection.hpp>
 #include <gfdmix/solver/shifting.hpp>
 #include <gfdmix/solver/time_step.hpp>
@@ -81,6 +82,7 @@ private:
   ExactRows<Dim>                        exact_;
   Shifting<Dim>                         shifting_;
   WallMirror<Dim>                       mirror_;
+  CornerSubtraction<Dim>                corner_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;

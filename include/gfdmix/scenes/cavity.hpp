@@ -28,7 +28,7 @@ public:
     for (int d = 0; d < 2; ++d) (*xm)[d] = x[d] < 0 ? -x[d] : (x[d] > 1 ? 2 - x[d] : x[d]);
     return true;
   }
-  bool singularVelocity(const Point<2> &x, Point<2> *u) const override;
+  bool singularFlow(const Point<2> &x, SingularFlow<2> *s) const override;
 
 private:
   PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;

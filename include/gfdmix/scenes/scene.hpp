@@ -7,6 +7,16 @@
 
 namespace gfdmix {
 
+// Leading term of the flow next to a discontinuity of the wall velocity (a lid end): a Stokes
+// solution u, p (div u = 0, nu lap u = grad p) that meets the wall velocities of both walls, and the
+// singular point it belongs to.
+template <int Dim>
+struct SingularFlow {
+  Point<Dim> u = Point<Dim>::Zero();
+  PetscReal  p = 0;
+  Point<Dim> corner = Point<Dim>::Zero();
+};
+
 template <int Dim>
 class Scene {
 public:
@@ -33,9 +43,9 @@ public:
   // Mirror image inside the fluid of the dummy particle at x, for mirrored (antisymmetric)
   // no-slip dummy velocities; false if the scene has none.
   virtual bool mirrorPoint(const Point<Dim> &, Point<Dim> *) const { return false; }
-  // Leading (Stokes) term of the velocity at x next to a discontinuity of the wall velocity (the
-  // ends of a moving lid), for the singular correction of the exact PPE rows; false if none.
-  virtual bool singularVelocity(const Point<Dim> &, Point<Dim> *) const { return false; }
+  // The singular flow of the nearest wall-velocity discontinuity at x (-ppe_exact_singular,
+  // -singular_subtraction); false if the scene has none.
+  virtual bool singularFlow(const Point<Dim> &, SingularFlow<Dim> *) const { return false; }
   virtual PetscErrorCode view(MPI_Comm comm) const = 0;
 };
 

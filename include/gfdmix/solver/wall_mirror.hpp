@@ -29,6 +29,9 @@ public:
   // Sets the velocity of owned dummies (mirrored, or the wall velocity when disabled) and refreshes
   // the ghosts' velocities. homogeneous: wall velocities taken as zero (frozen-operator probes). Collective.
   PetscErrorCode apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const;
+  // The same with the wall velocity of every dummy taken from uw (Dim per particle, owned entries
+  // read; null for zero), for fields other than the velocity itself. Collective.
+  PetscErrorCode applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw) const;
   // Overwrites dummy entries (owned and ghost) of u with the wall velocity (0 if homogeneous).
   void wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const;
   bool mirrored() const { return mirror_; }
