@@ -228,11 +228,8 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(wallVel_), &tau_);
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= tau_[i] / dt;
   }
-  if (corner_.active() && !homogeneous_) {
-    corner_.divergence(ps_, op, &tau_);
-    for (PetscInt i = 0; i < n; ++i)
-      if (ppe_.laplacianRow(ps_, i)) rhs_[i] -= tau_[i] / dt;
-  }
+  if (corner_.active() && !homogeneous_)
+    for (PetscInt i = 0; i < n; ++i) rhs_[i] -= corner_.divergence()[i] / dt;
   PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
   fallbacks_ += report_.ppe.fallbacks;
   if (report_.ppe.reason < 0) {
@@ -271,10 +268,8 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   GfdOperators<Dim> op(ps_, st_);
   work_.resize(n);
   op.divergence(ps_.data(vel_), work_.data());
-  if (corner_.active() && !homogeneous_) { // the corner flow's share of D(u) is not a divergence of the flow
-    corner_.divergence(ps_, op, &tau_);
-    for (PetscInt i = 0; i < n; ++i) work_[i] -= tau_[i];
-  }
+  if (corner_.active() && !homogeneous_) // the corner flow's share of D(u) is not a divergence of the flow
+    for (PetscInt i = 0; i < n; ++i) work_[i] -= corner_.divergence()[i];
   std::copy(work_.begin(), work_.end(), ps_.data(div_));
   const double vol = std::pow(scene_->spacing(), Dim);
   double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
@@ -430,7 +425,7 @@ PetscErrorCode Simulation<Dim>::step()
   goodT_    = t_;
   PetscCall(buildStencils());
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false)); // dummies from the current fluid velocities
-  if (corner_.active()) PetscCall(corner_.sample(ps_, halo_, *scene_, mirror_));
+  if (corner_.active()) PetscCall(corner_.sample(ps_, halo_, *scene_, mirror_, GfdOperators<Dim>(ps_, st_)));
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCall(diagnose(0));
   PetscCall(timeStep_.compute(h_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));

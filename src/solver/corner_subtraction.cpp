@@ -46,7 +46,7 @@ void CornerSubtraction<Dim>::cutoff(double rho, double *c, double *c1, double *c
 }
 
 template <int Dim>
-PetscErrorCode CornerSubtraction<Dim>::sample(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Scene<Dim> &scene, const WallMirror<Dim> &mirror)
+PetscErrorCode CornerSubtraction<Dim>::sample(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Scene<Dim> &scene, const WallMirror<Dim> &mirror, const GfdOperators<Dim> &op)
 {
   PetscFunctionBeginUser;
   const PetscInt nt = ps.numTotal(), n = ps.numOwned();
@@ -75,6 +75,10 @@ PetscErrorCode CornerSubtraction<Dim>::sample(ParticleSet<Dim> &ps, Halo<Dim> &h
     g_[i] = c1 * sf.u.dot(e) / rho;
   }
   PetscCall(mirror.applyWith(ps, halo, r_.data(), uw_.data()));
+  // tau = D(r) - g on fluid particles; positions and stencils stand for the whole step.
+  tau_.resize(n);
+  op.divergence(r_.data(), tau_.data());
+  for (PetscInt i = 0; i < n; ++i) tau_[i] = isFluid(ps.kind[i]) ? tau_[i] - g_[i] : 0.0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -87,17 +91,6 @@ void CornerSubtraction<Dim>::addViscous(const ParticleSet<Dim> &ps, const GfdOpe
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps.kind[i]))
       for (int d = 0; d < Dim; ++d) acc[i * Dim + d] += force_[i * Dim + d] - nu_ * lap_[i * Dim + d];
-}
-
-template <int Dim>
-void CornerSubtraction<Dim>::divergence(const ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, std::vector<double> *tau) const
-{
-  const PetscInt n = ps.numOwned();
-  tau->resize(n);
-  lap_.resize(n);
-  op.divergence(r_.data(), tau->data());
-  op.divergence(r_.data(), lap_.data(), true);
-  for (PetscInt i = 0; i < n; ++i) (*tau)[i] = isFluid(ps.kind[i]) ? (*tau)[i] - g_[i] : 0.0;
 }
 
 template <int Dim>

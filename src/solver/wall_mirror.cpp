@@ -88,12 +88,19 @@ PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, Pa
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// Dummy entries (owned and ghost) of u set to uw (0 where uw is null).
 template <int Dim>
-void WallMirror<Dim>::wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const
+static void SetDummies(const ParticleSet<Dim> &ps, double *u, const double *uw)
 {
   for (PetscInt i = 0; i < ps.numTotal(); ++i)
     if (ps.kind[i] == static_cast<int>(Kind::Dummy))
-      for (int d = 0; d < Dim; ++d) u[i * Dim + d] = homogeneous ? 0.0 : ps.data(wallVel_)[i * Dim + d];
+      for (int d = 0; d < Dim; ++d) u[i * Dim + d] = uw ? uw[i * Dim + d] : 0.0;
+}
+
+template <int Dim>
+void WallMirror<Dim>::wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const
+{
+  SetDummies(ps, u, homogeneous ? nullptr : ps.data(wallVel_));
 }
 
 template <int Dim>
@@ -109,9 +116,7 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
 {
   PetscFunctionBeginUser;
   if (!mirror_) {
-    for (PetscInt i = 0; i < ps.numTotal(); ++i)
-      if (ps.kind[i] == static_cast<int>(Kind::Dummy))
-        for (int d = 0; d < Dim; ++d) u[i * Dim + d] = uw ? uw[i * Dim + d] : 0.0;
+    SetDummies(ps, u, uw);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   std::vector<double> fit;

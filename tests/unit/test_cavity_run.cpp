@@ -9,15 +9,23 @@ namespace {
 
 const char *kCase = "-scene cavity -re 100 -dx 0.05 -shift_coeff 0.1 -ppe_ksp_rtol 1e-12 -output_dir test_cavity_run_output";
 
-PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last, const char *extra = "")
+// The test case with `extra` options, set up on comm and advanced by `steps` steps.
+PetscErrorCode SetUpAndRun(Simulation<2> &sim, MPI_Comm comm, const char *extra, PetscInt steps)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(nullptr));
   PetscCall(PetscOptionsInsertString(nullptr, kCase));
   PetscCall(PetscOptionsInsertString(nullptr, extra));
-  Simulation<2> sim;
   PetscCall(sim.setUp(comm));
   for (PetscInt s = 0; s < steps; ++s) PetscCall(sim.step());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last, const char *extra = "")
+{
+  PetscFunctionBeginUser;
+  Simulation<2> sim;
+  PetscCall(SetUpAndRun(sim, comm, extra, steps));
   PetscCall(sim.gatherState(state));
   *last = sim.lastReport();
   PetscCall(sim.destroy());
@@ -53,11 +61,8 @@ TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributed
 
 TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
 {
-  PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
-  PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
   Simulation<2> sim;
-  ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
-  for (int s = 0; s < 50; ++s) ASSERT_EQ(sim.step(), 0);
+  ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, "", 50), 0);
   // div(u) after projection on fluid particles at least 3h from the lid corners.
   const auto &ps  = sim.particles();
   const int   div = ps.fieldIndex("divergence");
@@ -89,12 +94,8 @@ TEST(CavityRun, ExactRowsRemoveTheCornerDivergence)
 {
   double corner[2];
   for (int exact = 0; exact < 2; ++exact) {
-    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
-    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
-    if (exact) PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, "-ppe_exact_rows wall_jumps"));
     Simulation<2> sim;
-    ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
-    for (int s = 0; s < 5; ++s) ASSERT_EQ(sim.step(), 0);
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, exact ? "-ppe_exact_rows wall_jumps" : "", 5), 0);
     const auto &ps  = sim.particles();
     const int   div = ps.fieldIndex("divergence");
     double      loc = 0;
@@ -120,12 +121,8 @@ TEST(CavityRun, CornerSubtractionReducesTheCornerSource)
 {
   double sum[2];
   for (int sub = 0; sub < 2; ++sub) {
-    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsClear(nullptr));
-    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, kCase));
-    PetscCallAbort(PETSC_COMM_WORLD, PetscOptionsInsertString(nullptr, sub ? "-eulerian -singular_subtraction" : "-eulerian"));
     Simulation<2> sim;
-    ASSERT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
-    for (int s = 0; s < 5; ++s) ASSERT_EQ(sim.step(), 0);
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, sub ? "-eulerian -singular_subtraction" : "-eulerian", 5), 0);
     const auto &ps  = sim.particles();
     const int   div = ps.fieldIndex("divergence");
     double      loc = 0;

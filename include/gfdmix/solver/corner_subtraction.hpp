@@ -27,15 +27,15 @@ public:
   bool           active() const { return on_; }
   // Checks that the scene has a singular flow and that the PPE divergence sees mirrored dummies.
   PetscErrorCode setUp(MPI_Comm comm, const Scene<Dim> &scene, const WallMirror<Dim> &mirror, PetscReal nu);
-  // Samples r (owned and ghost particles), the forcing F and chi' u_s . e_rho at the current
-  // positions. Collective (the wall mirror reduces over ranks).
-  PetscErrorCode sample(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Scene<Dim> &scene, const WallMirror<Dim> &mirror);
+  // Samples r (owned and ghost particles), the forcing F and the divergence share tau at the
+  // current positions, with the step's stencils. Collective (the wall mirror reduces over ranks).
+  PetscErrorCode sample(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Scene<Dim> &scene, const WallMirror<Dim> &mirror, const GfdOperators<Dim> &op);
   // acc += -nu L(r) + F on fluid particles.
   void addViscous(const ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, double *acc) const;
-  // tau = D(r) - chi' u_s . e_rho: the part of D(u) that belongs to the corner flow, so that
-  // D(u) - tau is the scheme's divergence. On wall and dummy particles D is the fluid-only
-  // divergence their PPE rows take.
-  void divergence(const ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, std::vector<double> *tau) const;
+  // tau = D(r) - chi' u_s . e_rho on fluid particles (0 elsewhere: the wall rows keep their own
+  // right-hand side), per owned particle: the part of D(u) that belongs to the corner flow, so that
+  // D(u) - tau is the scheme's divergence.
+  const std::vector<double> &divergence() const { return tau_; }
 
   // Around the shifting's Taylor correction: removeFrom subtracts chi u_s (at the current positions;
   // r on dummies) from u on owned and ghost particles, restoreTo adds chi u_s back at the fluid
@@ -51,7 +51,7 @@ private:
 
   PetscBool           on_ = PETSC_FALSE;
   PetscReal           r0_ = 0.1, r1_ = 0.4, nu_ = 0;
-  std::vector<double> r_, uw_, force_, g_, removed_;
+  std::vector<double> r_, uw_, force_, g_, tau_, removed_;
   mutable std::vector<double> lap_;
 };
 
