@@ -30,8 +30,10 @@ import cavity_centerlines  # noqa: E402  (reference tables and the error measure
 
 
 class MacCavity:
-    def __init__(self, n, re):
+    def __init__(self, n, re, lid="uniform"):
         self.n, self.nu, self.h = n, 1.0 / re, 1.0 / n
+        x = np.arange(n + 1) * self.h  # the u faces along the lid
+        self.lid = np.ones(n + 1) if lid == "uniform" else 16 * x ** 2 * (1 - x) ** 2
         self.u = np.zeros((n + 1, n))  # u[i, j] at (i h, (j + 1/2) h)
         self.v = np.zeros((n, n + 1))  # v[i, j] at ((i + 1/2) h, j h)
         k = np.arange(n)
@@ -49,7 +51,7 @@ class MacCavity:
         ug = np.empty((u.shape[0], u.shape[1] + 2))
         ug[:, 1:-1] = u
         ug[:, 0] = -u[:, 0]
-        ug[:, -1] = 2.0 - u[:, -1]
+        ug[:, -1] = 2.0 * self.lid - u[:, -1]
         ug[0, -1] = ug[-1, -1] = -u[0, -1]  # the corner faces lie on the side walls (u = 0 there)
         vg = np.empty((v.shape[0] + 2, v.shape[1]))
         vg[1:-1] = v
@@ -114,10 +116,35 @@ class MacCavity:
                 last = snap
         return t, dt
 
+    def save(self, path, t, dt):
+        np.savez(path, u=self.u, v=self.v, nu=self.nu, lid=self.lid, t=t, dt=dt)
+
+    def load(self, path):
+        d = np.load(path)
+        if d["u"].shape != self.u.shape or not np.isclose(float(d["nu"]), self.nu) or not np.allclose(d["lid"], self.lid):
+            raise SystemExit(f"--load {path}: stored for another N, Re or lid")
+        self.u, self.v = d["u"], d["v"]
+        return float(d["t"]), float(d["dt"])
+
+    def at(self, points):
+        """Bilinear interpolation of (u, v) at points (N x 2) inside the cavity, from the ghosted grids."""
+        h, n = self.h, self.n
+        ug, vg = self._ghosted()
+        out = np.empty((len(points), 2))
+        # u lives at (i h, (j - 1/2) h) in ug's indexing (j = 0 is the ghost row below), v at ((i - 1/2) h, j h).
+        for c, (grid, ox, oy) in enumerate(((ug, 0.0, -0.5), (vg, -0.5, 0.0))):
+            fx = np.clip(points[:, 0] / h - ox, 0, grid.shape[0] - 1 - 1e-9)
+            fy = np.clip(points[:, 1] / h - oy, 0, grid.shape[1] - 1 - 1e-9)
+            i, j = fx.astype(int), fy.astype(int)
+            a, b = fx - i, fy - j
+            out[:, c] = ((1 - a) * (1 - b) * grid[i, j] + a * (1 - b) * grid[i + 1, j] +
+                         (1 - a) * b * grid[i, j + 1] + a * b * grid[i + 1, j + 1])
+        return out
+
     def u_line(self):
         """u on x = 0.5 (a face line for even n) at the cell-centre heights, with the wall values."""
         y = np.concatenate([[0.0], (np.arange(self.n) + 0.5) * self.h, [1.0]])
-        return y, np.concatenate([[0.0], self.u[self.n // 2], [1.0]])
+        return y, np.concatenate([[0.0], self.u[self.n // 2], [self.lid[self.n // 2]]])
 
     def v_line(self):
         x = np.concatenate([[0.0], (np.arange(self.n) + 0.5) * self.h, [1.0]])
@@ -147,18 +174,42 @@ def score(solver, re):
     return rows
 
 
-def compare_run(solver, re, output_dir):
-    """Largest |gfdmix - MAC| at the Ghia points of each line, normalised by the range of Ghia's line."""
+def against(solver, finest, re):
+    """Max |solver - finest| / range(finest) at the 17 Ghia points of each centre line."""
+    ghia = cavity_centerlines.load_references(re)["ghia1982"]
+    errs = {}
+    for line, get in (("u", MacCavity.u_line), ("v", MacCavity.v_line)):
+        coords = np.asarray(ghia[line][0])
+        m = lagrange4(*get(finest), coords)
+        errs[line] = np.abs(lagrange4(*get(solver), coords) - m).max() / (m.max() - m.min())
+    return errs
+
+
+def compare_run(solver, re, output_dir, own_range=False, time=None):
+    """Largest |gfdmix - MAC| at the Ghia points of each line, normalised by the range of Ghia's line
+    (or of the MAC line itself with own_range, for the regularised lid, which has no published table)."""
     import xdmf_reader
     xmf = Path(output_dir) / "gfdmix.xmf"
-    record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(xdmf_reader.read_series(xmf))), re)
+    series = xdmf_reader.read_series(xmf)
+    entry = xdmf_reader.last_entry(series) if time is None else xdmf_reader.entry_at(series, time)
+    snapshot = xdmf_reader.load_snapshot(xmf, entry)
+    record = cavity_centerlines.compare(snapshot, re)
+    # The reconstruction floor: the MAC field put on this run's fluid particles, sampled the same way.
+    fluid = snapshot.attributes["kind"].ravel() == 0
+    velocity = np.array(snapshot.attributes["velocity"], dtype=float)
+    velocity[fluid, :2] = solver.at(np.clip(snapshot.position[fluid, :2], 0.0, 1.0))
+    snapshot.attributes["velocity"] = velocity
+    floor = cavity_centerlines.compare(snapshot, re)["references"]["ghia1982"]["lines"]
     lines = record["references"]["ghia1982"]["lines"]
     mac = {"u": solver.u_line(), "v": solver.v_line()}
     for line in ("u", "v"):
         coords, ref = np.asarray(lines[line]["coordinate"]), np.asarray(lines[line]["reference"])
-        diff = np.asarray(lines[line]["sampled"]) - lagrange4(*mac[line], coords)
-        print(f"{output_dir} (t = {record['time']:g}) {line}-line: max |gfdmix - MAC N = {solver.n}| / range(Ghia) = "
-              f"{100 * np.abs(diff).max() / (ref.max() - ref.min()):.2f} %")
+        m = lagrange4(*mac[line], coords)
+        diff = np.asarray(lines[line]["sampled"]) - m
+        rng, name = (m.max() - m.min(), "MAC") if own_range else (ref.max() - ref.min(), "Ghia")
+        fl = np.abs(np.asarray(floor[line]["sampled"]) - m).max() / rng
+        print(f"{output_dir} (t = {record['time']:g}) {line}-line: max |gfdmix - MAC N = {solver.n}| / range({name}) = "
+              f"{100 * np.abs(diff).max() / rng:.2f} % (reconstruction floor {100 * fl:.2f} %)")
 
 
 def main(argv=None):
@@ -167,27 +218,47 @@ def main(argv=None):
     p.add_argument("--n", type=int, nargs="+", default=[20, 40, 80], help="cells per side (even)")
     p.add_argument("--t_end", type=float, default=200.0)
     p.add_argument("--steady", type=float, default=1e-7, help="stop when max |du| per unit time is below this")
+    p.add_argument("--lid", choices=("uniform", "regularised"), default="uniform",
+                   help="lid velocity: 1, or 16 x^2 (1 - x)^2 (gfdmix -lid_profile regularised); the regularised "
+                        "flow has no published table, so each N is scored against the finest N instead")
     p.add_argument("--md", type=Path, help="write the table as Markdown here")
     p.add_argument("--compare", nargs="*", default=[], help="gfdmix output folders to compare with the last (finest) MAC solution")
+    p.add_argument("--time", type=float, help="with --compare: the gfdmix snapshot nearest this time (default: the last)")
+    p.add_argument("--save", type=Path, help="store the finest solution here (.npz), for --load")
+    p.add_argument("--load", type=Path, help="take the finest solution from a --save file instead of running it")
     a = p.parse_args(argv)
-    out = [f"MAC staggered grid, second-order central, Re = {a.re}: centre-line max error / range of the reference",
-           "", "| N (dx = 1/N) | t reached | dt | wall [s] | " +
-           " | ".join(f"{r} u | {r} v" for r in ("Ghia", "Botella") if a.re == 1000 or r == "Ghia") + " |"]
-    out.append("|" + "---|" * (4 + (4 if a.re == 1000 else 2)))
-    for n in a.n:
+    refs = ("Ghia", "Botella") if a.re == 1000 else ("Ghia",)
+    if a.lid == "regularised":
+        refs = (f"MAC N = {max(a.n)}",)
+    out = [f"MAC staggered grid, second-order central, Re = {a.re}, {a.lid} lid: centre-line max error / range of the reference",
+           "", "| N (dx = 1/N) | t reached | dt | wall [s] | " + " | ".join(f"{r} u | {r} v" for r in refs) + " |"]
+    out.append("|" + "---|" * (4 + 2 * len(refs)))
+    solved = []
+    for n in sorted(a.n):
         if n % 2:
             raise SystemExit(f"--n {n}: the centre lines must be grid lines, so N must be even")
-        s = MacCavity(n, a.re)
+        s = MacCavity(n, a.re, a.lid)
         start = time.time()
-        t, dt = s.run(a.t_end, a.steady)
-        res = score(s, a.re)
+        if a.load and n == max(a.n):
+            t, dt = s.load(a.load)
+        else:
+            t, dt = s.run(a.t_end, a.steady)
+        solved.append((s, t, dt, time.time() - start))
+    if a.save:
+        solved[-1][0].save(a.save, solved[-1][1], solved[-1][2])
+    finest = solved[-1][0]
+    for s, t, dt, wall in solved:
+        if a.lid == "regularised":
+            res = {"finest": against(s, finest, a.re)}
+        else:
+            res = score(s, a.re)
         cells = []
         for short, errs in res.items():
             cells += [f"{100 * errs['u']:.2f} %", f"{100 * errs['v']:.2f} %"]
-        out.append(f"| {n} ({1.0 / n:g}) | {t:.1f} | {dt:.2e} | {time.time() - start:.0f} | " + " | ".join(cells) + " |")
+        out.append(f"| {s.n} ({1.0 / s.n:g}) | {t:.1f} | {dt:.2e} | {wall:.0f} | " + " | ".join(cells) + " |")
         print(out[-1], flush=True)
     for d in a.compare:
-        compare_run(s, a.re, d)
+        compare_run(finest, a.re, d, own_range=a.lid == "regularised", time=a.time)
     text = "\n".join(out) + "\n"
     if a.md:
         a.md.write_text(text)

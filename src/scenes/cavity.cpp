@@ -23,10 +23,15 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   PetscOptionsBegin(comm, nullptr, "Lid-driven cavity (unit square, lid speed 1)", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-re", "Reynolds number U L / nu", &re_, 0, Bound::Open, 1e6, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-dx", "Initial particle spacing [m] (1/dx must be an integer)", &dx_, 1e-4, Bound::Closed, 0.25, Bound::Closed, nullptr));
+  const char *profiles[] = {"uniform", "regularised"};
+  PetscInt    profile   = regularised_ ? 1 : 0;
+  PetscCall(PetscOptionsEList("-lid_profile", "Lid velocity: uniform (u = 1, the benchmark, singular at the lid ends) or regularised (u = 16 x^2 (1 - x)^2, smooth, no corner singularity)", "gfdmix", profiles, 2, profiles[profile], &profile, nullptr));
+  regularised_ = profile == 1;
   PetscCall(PetscOptionsBool("-lid_corners_moving", "The lid's two end points and the corner dummy blocks above y = 1 move with the lid", "gfdmix", movingCorners_, &movingCorners_, nullptr));
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
   PetscOptionsEnd();
+  PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
   n_ = static_cast<PetscInt>(std::lround(1.0 / dx_));
   PetscCheck(std::abs(n_ * dx_ - 1.0) < 1e-9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Option -dx = %g: the cavity needs 1/dx to be an integer (e.g. 0.05, 0.025)", (double)dx_);
   // Enough layers that a fluid particle dx/2 from the wall sees a full support radius 3h.
@@ -89,7 +94,7 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
         // The lid and the dummies above it move; the lid's end points and the corner blocks above
         // y = 1 belong to the side walls unless -lid_corners moving.
         const bool lid               = j >= n_ && (movingCorners_ || (i > 0 && i < n_));
-        ps.data(vel_)[2 * p]         = lid ? 1.0 : 0.0;
+        ps.data(vel_)[2 * p]         = lid ? lidSpeed(x[0]) : 0.0;
         ps.data(vel_)[2 * p + 1]     = 0.0;
         Point<2> nrm(i < 0 ? -1.0 : (i > n_ ? 1.0 : 0.0), j < 0 ? -1.0 : (j > n_ ? 1.0 : 0.0));
         if (nrm.norm() > 0) nrm.normalize();
@@ -102,6 +107,16 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The regularised lid of Shen (1991), 16 x^2 (1 - x)^2: zero with zero slope at the ends, so the
+// velocity is continuous at the corners and the solution smooth; it isolates the corner singularity
+// from the rest of the discretisation error.
+double CavityScene::lidSpeed(double x) const
+{
+  if (!regularised_) return 1.0;
+  if (x <= 0 || x >= 1) return 0.0;
+  return 16 * x * x * (1 - x) * (1 - x);
+}
+
 // Taylor's scraper: Stokes flow in the 90-degree corner between the lid (theta = 0, sliding along
 // itself at speed U) and the side wall (theta = pi/2, at rest), psi = r f(theta) with
 // f = A sin + C theta sin + D theta cos, f(0) = 0, f'(0) = U, f(pi/2) = f'(pi/2) = 0, so
@@ -110,6 +125,7 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
 // at the corner, the pressure ~ 1/r; the nearer lid end is taken.
 bool CavityScene::singularFlow(const Point<2> &x, SingularFlow<2> *sf) const
 {
+  if (regularised_) return false;
   const bool   left = x[0] < 0.5;
   const double X = left ? x[0] : 1 - x[0], Y = 1 - x[1], r = std::hypot(X, Y);
   sf->corner = Point<2>(left ? 0.0 : 1.0, 1.0);
@@ -133,8 +149,8 @@ PetscErrorCode CavityScene::view(MPI_Comm comm) const
 {
   PetscFunctionBeginUser;
   PetscCall(PetscPrintf(comm, "Scene cavity: Re = %g, dx = %g (%" PetscInt_FMT " x %" PetscInt_FMT " fluid particles), h = %g dx, %" PetscInt_FMT
-                              " wall layer + %" PetscInt_FMT " dummy layers, nu = %g\n",
-                        (double)re_, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, (double)(1.0 / re_)));
+                              " wall layer + %" PetscInt_FMT " dummy layers, nu = %g, %s lid\n",
+                        (double)re_, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, (double)(1.0 / re_), regularised_ ? "regularised" : "uniform"));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -20,6 +20,8 @@ PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
   PetscInt    fit    = quadratic_ ? 1 : 0;
   PetscCall(PetscOptionsEList("-dummy_mirror_fit", "MLS fit giving u(x_mirror): linear, or quadratic (exact for the curvature of a wall boundary layer)", "gfdmix", fits, 2, fits[fit], &fit, nullptr));
   quadratic_ = fit == 1;
+  PetscCall(PetscOptionsBool("-dummy_normal_curvature", "Add to the odd mirror of the wall-normal velocity behind flat walls its curvature d2u_n/dn2 = -d/dt(du_t/dn) from the quadratic fit at the mirror point (implies -dummy_mirror_fit quadratic)", "gfdmix", curvature_, &curvature_, nullptr));
+  quadratic_ = quadratic_ || curvature_;
   PetscCall(PetscOptionsBool("-dummy_mirror_ppe", "The PPE divergence sees the mirrored dummy velocities (else the wall velocity)", "gfdmix", ppe_, &ppe_, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -119,19 +121,25 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
     SetDummies(ps, u, uw);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  std::vector<double> fit;
-  PetscCall(fitAtMirrors(ps, u, &fit));
+  std::vector<double> fit, curv;
+  PetscCall(fitAtMirrors(ps, u, &fit, curvature_ ? &curv : nullptr));
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
-    const double *f = &fit[static_cast<size_t>(slot_.at(ps.gid[i])) * Dim];
+    const PetscInt s = slot_.at(ps.gid[i]);
+    const double  *f = &fit[static_cast<size_t>(s) * Dim];
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
+    if (curvature_) { // u_n(w + a n) + u_n(w - a n) = 2 u_n(w) + a^2 d2u_n/dn2
+      const Point<Dim> gap = ps.x[i] - xm_[s];
+      for (int d = 0; d < Dim; ++d)
+        if (std::abs(gap[d]) > 1e-9 * h_) u[i * Dim + d] += 0.25 * gap.squaredNorm() * curv[static_cast<size_t>(s)];
+    }
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 template <int Dim>
-PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit) const
+PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv) const
 {
   PetscFunctionBeginUser;
   // MLS around x_m with the basis p = (1, s, [s_a s_b]), s = (x_j - x_m)/h: moments M = sum w p p^T
@@ -177,6 +185,7 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
   }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
   fit->assign(static_cast<size_t>(nd) * Dim, 0.0);
+  if (curv) curv->assign(static_cast<size_t>(nd), 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const auto it = slot_.find(ps.gid[i]);
@@ -189,6 +198,18 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
                "Singular mirror fit for dummy gid %" PetscInt_FMT ": too few fluid or wall particles within 3h of its mirror point", ps.gid[i]);
     const Eigen::MatrixXd coef = M.ldlt().solve(B);
     for (int d = 0; d < Dim; ++d) (*fit)[static_cast<size_t>(it->second) * Dim + d] = coef(0, d);
+    if (!curv) continue;
+    // Behind a flat wall (the gap to the mirror point along one axis n): d2u_n/dn2 = -sum_t d2u_t/(dt dn)
+    // by div u = 0 differentiated along n; the fit's coefficient of s_t s_n is h^2 d2u_t/(dt dn).
+    const Point<Dim> gap = ps.x[i] - xm_[it->second];
+    int              n = -1, axes = 0;
+    for (int d = 0; d < Dim; ++d)
+      if (std::abs(gap[d]) > 1e-9 * h_) n = d, ++axes;
+    if (axes != 1) continue; // corners: the plain odd mirror
+    double k = 0;
+    for (int t = 0; t < Dim; ++t)
+      if (t != n) k -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t);
+    (*curv)[static_cast<size_t>(it->second)] = k / (h_ * h_);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

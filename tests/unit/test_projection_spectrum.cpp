@@ -72,3 +72,7 @@ TEST(DISABLED_ProjectionSpectrumExact, RegularLattice) { CheckSet("-ppe_exact_ro
 TEST(DISABLED_ProjectionSpectrumExact, JitteredCloud) { CheckSet("-ppe_exact_rows wall_jumps -jitter 0.2", 0); }
 TEST(DISABLED_ProjectionSpectrumExact, ParticlesFromARun) { CheckSet("-ppe_exact_rows wall_jumps -ppe_exact_singular", 150); }
 TEST(DISABLED_ProjectionSpectrumExact, AllRowsRegularLattice) { CheckSet("-ppe_exact_rows all", 0); }
+// With the wall-normal curvature in the dummies' mirror (-dummy_normal_curvature).
+TEST(ProjectionSpectrum, NormalCurvatureRegularLattice) { CheckSet("-dummy_normal_curvature", 0); }
+TEST(ProjectionSpectrum, NormalCurvatureJitteredCloud) { CheckSet("-dummy_normal_curvature -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, NormalCurvatureParticlesFromARun) { CheckSet("-dummy_normal_curvature", 150); }

@@ -1,4 +1,5 @@
-// Lid-driven cavity: unit square, lid y = 1 moving in +x at speed 1, no-slip walls elsewhere.
+// Lid-driven cavity: unit square, lid y = 1 moving in +x (speed 1, or the regularised profile
+// 16 x^2 (1 - x)^2 with -lid_profile regularised), no-slip walls elsewhere.
 // Fluid particles on the lattice (i + 1/2) dx; wall particles on the boundary lines at spacing dx
 // and dummy layers behind them, so every fluid and wall stencil has a full kernel support.
 #pragma once
@@ -29,10 +30,12 @@ public:
     return true;
   }
   bool singularFlow(const Point<2> &x, SingularFlow<2> *s) const override;
+  double lidSpeed(double x) const;
 
 private:
   PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;
   PetscBool movingCorners_ = PETSC_FALSE;
+  bool      regularised_   = false;
   PetscInt  n_ = 20, layers_ = 2, pinned_ = -1;
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1;
 };

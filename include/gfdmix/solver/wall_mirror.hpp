@@ -5,6 +5,9 @@
 // Laplacian at the first fluid layers by O(nu |du/dn| / dx) and weakens the wall shear (the lid
 // drives too little). The linear fit misses the profile's curvature by O(h^2 u''); the quadratic fit
 // does not, but measured on the cavity it is not more accurate (docs/cavity_results.md).
+// The odd reflection also drops the wall-normal velocity's curvature, which makes the divergence of
+// the first fluid row first order; -dummy_normal_curvature adds it back from the quadratic fit
+// (second order, tests/unit/test_wall_divergence.cpp; a diagnostic, docs/walls.md).
 //
 // Parallel: x_m can lie farther from d than the halo reaches (4 dx for the outer layer, 5.7 dx at a
 // corner), so every rank adds its owned particles' contributions to the MLS moments of all mirror
@@ -39,11 +42,13 @@ public:
 
 private:
   // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
-  PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit) const;
+  // curv (optional): d2u_n/dn2 behind flat walls from the quadratic fit, by slot (0 at corners).
+  PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr) const;
 
   MPI_Comm                               comm_ = MPI_COMM_NULL;
   PetscBool                              mirror_ = PETSC_TRUE, ppe_ = PETSC_TRUE;
   bool                                   quadratic_ = false; // quadratic MLS at the mirror point
+  PetscBool                              curvature_ = PETSC_FALSE; // -dummy_normal_curvature
   int                                    wallVel_ = -1;
   PetscReal                              h_ = 0;
   std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot

@@ -1,0 +1,103 @@
+// How accurately the projection's divergence (the quadratic-fit gradient) reads an exact solenoidal
+// field next to the walls, with dummies mirrored as in a run and with dummies holding the exact
+// field. The field is the regularised cavity's stream function psi = 16 x^2 (1-x)^2 y^2 (y-1): it
+// meets the no-slip walls and the lid u = 16 x^2 (1-x)^2 (-lid_profile regularised) exactly.
+//
+// Measured: with exact dummies the first fluid row is second order; with mirrored dummies it is
+// first order. Most of it is the odd reflection of the wall-normal velocity, which drops its
+// curvature d2 u_n / dn2 = -d/dt (d u_t / dn), the along-wall change of the wall shear: an even
+// reflection carrying the wall's d u_n / dn (a throw-away change) cut it from 0.31 to 0.077 at
+// dx = 0.05, and to 0.013 with the quadratic fit at the mirror points. Keeping the odd reflection
+// and adding that curvature (-dummy_normal_curvature) makes the row second order. The error sits
+// in the first row only (docs/walls.md).
+#include "test_cavity_cloud.hpp"
+#include <gfdmix/gfd/operators.hpp>
+#include <gfdmix/solver/wall_mirror.hpp>
+#include <gtest/gtest.h>
+
+using namespace gfdmix;
+
+namespace {
+
+Point<2> Field(const Point<2> &p)
+{
+  const double x = p[0], y = p[1], f = x * x * (1 - x) * (1 - x), fp = 2 * x * (1 - x) * (1 - 2 * x);
+  const double h = y * y * (y - 1), hp = 3 * y * y - 2 * y;
+  return Point<2>(16 * f * hp, -16 * fp * h);
+}
+
+struct RowErrors {
+  double first = 0, interior = 0; // max |div| in the first fluid row, and 3 dx or more from every wall
+};
+
+RowErrors Measure(double dx, bool mirrored, const char *extra = "")
+{
+  const std::string opts = "-lid_profile regularised -dx " + std::to_string(dx) + " " + extra;
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, opts.c_str()), 0);
+  test::CavityCloud c;
+  WallMirror<2>     mirror;
+  EXPECT_EQ(mirror.setFromOptions(PETSC_COMM_WORLD), 0);
+  EXPECT_EQ(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror.registerFields(ps); }), 0);
+  ParticleSet<2> &ps = c.ps;
+  EXPECT_EQ(BuildStencils(ps, c.nl, c.scene.smoothingLength(), &c.st, 1, true), 0);
+  c.st.gradientFromFit = true; // the default projection gradient
+  const int vel        = ps.fieldIndex("velocity");
+  EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, ps, vel, c.scene.smoothingLength()), 0);
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (mirrored && ps.kind[i] == static_cast<int>(Kind::Dummy)) continue;
+    const Point<2> f = Field(ps.x[i]);
+    for (int d = 0; d < 2; ++d) ps.data(vel)[2 * i + d] = f[d];
+  }
+  EXPECT_EQ(c.halo.refreshReals(ps.data(vel), 2), 0);
+  if (mirrored) {
+    EXPECT_EQ(mirror.apply(ps, c.halo, ps.data(vel), false), 0);
+  }
+  std::vector<double> div(ps.numOwned());
+  GfdOperators<2>(ps, c.st).divergence(ps.data(vel), div.data());
+  RowErrors loc, all;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (ps.kind[i] != static_cast<int>(Kind::Fluid)) continue;
+    const Point<2> &x = ps.x[i];
+    const double    r = std::min({x[0], x[1], 1 - x[0], 1 - x[1]});
+    if (r < dx) loc.first = std::max(loc.first, std::abs(div[i]));
+    if (r > 3 * dx) loc.interior = std::max(loc.interior, std::abs(div[i]));
+  }
+  EXPECT_EQ(MPI_Allreduce(&loc, &all, 2, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD), MPI_SUCCESS);
+  PetscPrintf(PETSC_COMM_WORLD, "dx = %g, %s dummies %s: max |div| first row %.3e, interior %.3e\n", dx, mirrored ? "mirrored" : "exact", extra, all.first, all.interior);
+  return all;
+}
+
+} // namespace
+
+TEST(WallDivergence, ExactDummiesGiveASecondOrderFirstRow)
+{
+  const RowErrors a = Measure(0.05, false), b = Measure(0.025, false), c = Measure(0.0125, false);
+  EXPECT_GT(a.first / b.first, 3.0); // measured 3.3
+  EXPECT_GT(b.first / c.first, 3.0); // measured 3.7
+  EXPECT_LT(c.first, 2e-3);
+  EXPECT_LT(c.interior, 1e-4);
+}
+
+TEST(WallDivergence, MirroredDummiesGiveAFirstOrderFirstRow)
+{
+  const RowErrors a = Measure(0.05, true), b = Measure(0.025, true), c = Measure(0.0125, true);
+  // First order: the error halves with dx (measured 0.31, 0.165, 0.085) ...
+  EXPECT_NEAR(a.first / b.first, 2.0, 0.3);
+  EXPECT_NEAR(b.first / c.first, 2.0, 0.3);
+  // ... and the interior is untouched by the dummies (the same numbers as with exact dummies).
+  EXPECT_LT(c.interior, 1e-4);
+}
+
+TEST(WallDivergence, NormalCurvatureGivesASecondOrderFirstRow)
+{
+  // -dummy_normal_curvature adds d2u_n/dn2 = -d/dt (du_t/dn) from the quadratic mirror fit:
+  // measured 4.7e-2, 1.2e-2, 3.4e-3 on the lattice and 7.7e-2, 2.0e-2 on a jittered cloud.
+  const char     *opt = "-dummy_normal_curvature";
+  const RowErrors a = Measure(0.05, true, opt), b = Measure(0.025, true, opt), c = Measure(0.0125, true, opt);
+  EXPECT_GT(a.first / b.first, 3.0);
+  EXPECT_GT(b.first / c.first, 3.0);
+  EXPECT_LT(c.first, 5e-3);
+  const RowErrors ja = Measure(0.05, true, "-dummy_normal_curvature -jitter 0.3"), jb = Measure(0.025, true, "-dummy_normal_curvature -jitter 0.3");
+  EXPECT_GT(ja.first / jb.first, 3.0);
+}
