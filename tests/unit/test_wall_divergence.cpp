@@ -101,3 +101,28 @@ TEST(WallDivergence, NormalCurvatureGivesASecondOrderFirstRow)
   const RowErrors ja = Measure(0.05, true, "-dummy_normal_curvature -jitter 0.3"), jb = Measure(0.025, true, "-dummy_normal_curvature -jitter 0.3");
   EXPECT_GT(ja.first / jb.first, 3.0);
 }
+
+// The regularised scene itself: lid particles (and the dummies above them) at 16 x^2 (1 - x)^2,
+// every other wall at rest, and no singular corner flow to subtract.
+TEST(RegularisedLid, WallVelocitiesAndNoSingularFlow)
+{
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-lid_profile regularised -dx 0.05"), 0);
+  test::CavityCloud c;
+  EXPECT_EQ(c.build(PETSC_COMM_WORLD), 0);
+  const int vel = c.ps.fieldIndex("velocity");
+  double    err = 0, top = 0;
+  for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+    if (c.ps.kind[i] == static_cast<int>(Kind::Fluid)) continue;
+    const double x = c.ps.x[i][0], y = c.ps.x[i][1];
+    const double expected = (y >= 1 - 1e-12 && x > 0 && x < 1) ? 16 * x * x * (1 - x) * (1 - x) : 0.0;
+    err = std::max({err, std::abs(c.ps.data(vel)[2 * i] - expected), std::abs(c.ps.data(vel)[2 * i + 1])});
+    top = std::max(top, c.ps.data(vel)[2 * i]);
+  }
+  double all[2], loc[2] = {err, top};
+  EXPECT_EQ(MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD), MPI_SUCCESS);
+  EXPECT_LT(all[0], 1e-14);
+  EXPECT_NEAR(all[1], 1.0, 1e-14); // the lid centre x = 0.5 is a wall particle at dx = 0.05
+  SingularFlow<2> sf;
+  EXPECT_FALSE(c.scene.singularFlow(Point<2>(0.1, 0.9), &sf));
+}
