@@ -99,6 +99,17 @@ static void SetDummies(const ParticleSet<Dim> &ps, double *u, const double *uw)
       for (int d = 0; d < Dim; ++d) u[i * Dim + d] = uw ? uw[i * Dim + d] : 0.0;
 }
 
+// The axis of the flat wall between a dummy at xd and its mirror point xm (the one coordinate in
+// which they differ), or -1 behind a corner, where the mirror is a point reflection.
+template <int Dim>
+static int FlatWallAxis(const Point<Dim> &xd, const Point<Dim> &xm, PetscReal h)
+{
+  int axis = -1, axes = 0;
+  for (int d = 0; d < Dim; ++d)
+    if (std::abs(xd[d] - xm[d]) > 1e-9 * h) axis = d, ++axes;
+  return axes == 1 ? axis : -1;
+}
+
 template <int Dim>
 void WallMirror<Dim>::wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const
 {
@@ -128,11 +139,9 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
     const PetscInt s = slot_.at(ps.gid[i]);
     const double  *f = &fit[static_cast<size_t>(s) * Dim];
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
-    if (curvature_) { // u_n(w + a n) + u_n(w - a n) = 2 u_n(w) + a^2 d2u_n/dn2
-      const Point<Dim> gap = ps.x[i] - xm_[s];
-      for (int d = 0; d < Dim; ++d)
-        if (std::abs(gap[d]) > 1e-9 * h_) u[i * Dim + d] += 0.25 * gap.squaredNorm() * curv[static_cast<size_t>(s)];
-    }
+    const int n = curvature_ ? FlatWallAxis(ps.x[i], xm_[s], h_) : -1;
+    if (n >= 0) // u_n(w + a n) + u_n(w - a n) = 2 u_n(w) + a^2 d2u_n/dn2, with 2a the dummy-mirror gap
+      u[i * Dim + n] += 0.25 * (ps.x[i] - xm_[s]).squaredNorm() * curv[static_cast<size_t>(s)];
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -201,11 +210,8 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
     if (!curv) continue;
     // Behind a flat wall (the gap to the mirror point along one axis n): d2u_n/dn2 = -sum_t d2u_t/(dt dn)
     // by div u = 0 differentiated along n; the fit's coefficient of s_t s_n is h^2 d2u_t/(dt dn).
-    const Point<Dim> gap = ps.x[i] - xm_[it->second];
-    int              n = -1, axes = 0;
-    for (int d = 0; d < Dim; ++d)
-      if (std::abs(gap[d]) > 1e-9 * h_) n = d, ++axes;
-    if (axes != 1) continue; // corners: the plain odd mirror
+    const int n = FlatWallAxis(ps.x[i], xm_[it->second], h_);
+    if (n < 0) continue; // corners: the plain odd mirror
     double k = 0;
     for (int t = 0; t < Dim; ++t)
       if (t != n) k -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t);
