@@ -1,5 +1,5 @@
 // Frozen-particle step operator: probes the projection (and predictor) with unit velocity fields,
-// for spectral stability checks (method notes section 2b).
+// for spectral stability checks (method notes section 2b), and one projection of a given field.
 #include <gfdmix/app/simulation.hpp>
 
 namespace gfdmix {
@@ -13,11 +13,12 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   PetscCall(buildStencils());
   const ParticleSet<Dim> saved = ps_;
   homogeneous_                 = true;
-  // Fluid particles of this rank in gid order, and the global count and offset of their dofs.
+  // State of this rank: fluid velocities, then (with -pressure_increment) every owned pressure.
   std::vector<PetscInt> fluid;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
     if (isFluid(ps_.kind[i])) fluid.push_back(i);
-  PetscInt nmine = static_cast<PetscInt>(fluid.size()) * Dim, offset = 0, total = 0;
+  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 ? ps_.numOwned() : 0;
+  PetscInt       nmine = nu + np, offset = 0, total = 0;
   PetscCallMPI(MPI_Exscan(&nmine, &offset, 1, MPIU_INT, MPI_SUM, comm_));
   if (rank_ == 0) offset = 0;
   PetscCallMPI(MPI_Allreduce(&nmine, &total, 1, MPIU_INT, MPI_SUM, comm_));
@@ -27,17 +28,22 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   for (PetscInt k = 0; k < total; ++k) {
     std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
     std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
-    if (k >= offset && k < offset + nmine) ps_.data(vel_)[fluid[(k - offset) / Dim] * Dim + (k - offset) % Dim] = 1.0;
+    if (phi_ >= 0) std::fill(ps_.field(phi_).v.begin(), ps_.field(phi_).v.end(), 0.0);
+    const PetscInt local = k - offset;
+    if (local >= 0 && local < nu) ps_.data(vel_)[fluid[local / Dim] * Dim + local % Dim] = 1.0;
+    else if (local >= nu && local < nmine) ps_.data(p_)[local - nu] = 1.0;
     PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
     PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true)); // dummies are part of the linear map
     if (withTerms) PetscCall(predict(dt));
     else {
       ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
+      PetscCall(subtractOldPressureGradient(dt));
     }
     PetscCall(project(dt));
     std::fill(col.begin(), col.end(), 0.0);
     for (size_t a = 0; a < fluid.size(); ++a)
       for (int d = 0; d < Dim; ++d) col[offset + a * Dim + d] = ps_.data(vel_)[fluid[a] * Dim + d];
+    for (PetscInt i = 0; i < np; ++i) col[offset + nu + i] = ps_.data(p_)[i];
     PetscCallMPI(MPI_Allreduce(col.data(), colAll.data(), total, MPI_DOUBLE, MPI_SUM, comm_));
     std::copy(colAll.begin(), colAll.end(), M->begin() + static_cast<size_t>(k) * total);
   }
@@ -46,6 +52,35 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+template <int Dim>
+PetscErrorCode Simulation<Dim>::projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change)
+{
+  PetscFunctionBeginUser;
+  xBuilt_.clear();
+  PetscCall(updateNeighbours());
+  PetscCall(buildStencils());
+  double *u = ps_.data(vel_);
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (isFluid(ps_.kind[i])) {
+      const Point<Dim> f = field(ps_.x[i]);
+      for (int d = 0; d < Dim; ++d) u[i * Dim + d] = f[d];
+    }
+  PetscCall(halo_.refreshReals(u, Dim));
+  PetscCall(mirror_.apply(ps_, halo_, u, false));
+  ustar_.assign(u, u + ps_.numTotal() * Dim);
+  PetscCall(project(dt));
+  change->clear();
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    const Point<Dim> f = field(ps_.x[i]);
+    double           d2 = 0;
+    for (int d = 0; d < Dim; ++d) d2 += (u[i * Dim + d] - f[d]) * (u[i * Dim + d] - f[d]);
+    change->insert(change->end(), {ps_.x[i][0], ps_.x[i][1], std::sqrt(d2)});
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template PetscErrorCode Simulation<2>::projectionChange(const std::function<Point<2>(const Point<2> &)> &, PetscReal, std::vector<double> *);
 template PetscErrorCode Simulation<2>::frozenStepOperator(PetscReal, bool, std::vector<double> *, PetscInt *);
 
 } // namespace gfdmix

@@ -39,6 +39,11 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     PetscCall(PetscOptionsEList("-projection_gradient", "Gradient of the projection (velocity correction, PPE divergence and wall rows): renormalised (eq. 9) or from the quadratic least-squares fit; the PPE Laplacian stays eq. 13", "gfdmix", grads, 2, grads[grad], &grad, nullptr));
     opt_.projectionFit = grad == 1 ? PETSC_TRUE : PETSC_FALSE;
   }
+  PetscCall(GfdOptionsRangeReal("-pressure_increment", "Share theta of the previous pressure gradient in the predictor; the PPE then solves for the increment and p = theta p_old + phi (0: the paper's non-incremental projection, 1: incremental)", &opt_.pressureIncrement, 0, Bound::Closed, 1, Bound::Closed, nullptr));
+  {
+    const char *kinds[] = {"velocity", "increment", "hybrid"};
+    PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
+  }
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
   PetscOptionsEnd();
 
@@ -53,6 +58,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   p_      = ps_.fieldIndex("pressure");
   normal_ = ps_.fieldIndex("normal");
   PetscCall(ps_.registerField("divergence", 1, true, &div_)); // after projection: a user's first check
+  if (opt_.pressureIncrement > 0) PetscCall(ps_.registerField("pressure_increment", 1, false, &phi_)); // the PPE's unknown, kept for its warm start
   PetscCheck(vel_ >= 0 && p_ >= 0, comm, PETSC_ERR_PLIB, "Scene %s must register 'velocity' and 'pressure'", scene_->name());
   std::vector<std::string> termNames = scene_->termNames();
   if (opt_.eulerian) termNames.push_back("convection");
@@ -187,8 +193,53 @@ PetscErrorCode Simulation<Dim>::predict(PetscReal dt)
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps_.kind[i]))
       for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] += dt * acc_[i * Dim + d];
-  PetscCall(halo_.refreshReals(ustar_.data(), Dim));
+  PetscCall(subtractOldPressureGradient(dt));
   PetscCall(PetscLogEventEnd(ev->predictor, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// With -ppe_wall_rhs hybrid: the non-fluid rows whose support holds two neighbouring wall
+// particles of different prescribed velocity (the lid ends) keep the velocity form.
+template <int Dim>
+void Simulation<Dim>::markWallJumpRows()
+{
+  const PetscInt n = ps_.numOwned();
+  const double  *uw = wallVel_ >= 0 ? ps_.data(wallVel_) : nullptr;
+  jumpRow_.assign(n, 0);
+  if (opt_.wallRhs != 2 || !uw) return;
+  std::vector<PetscInt> walls;
+  for (PetscInt i = 0; i < n; ++i) {
+    if (isFluid(ps_.kind[i])) continue;
+    walls.clear();
+    if (ps_.kind[i] == static_cast<int>(Kind::Wall)) walls.push_back(i);
+    for (PetscInt k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
+      const PetscInt j = nl_.index[k];
+      if (ps_.kind[j] == static_cast<int>(Kind::Wall) && (ps_.x[j] - ps_.x[i]).norm() < kKernelSupport * h_) walls.push_back(j);
+    }
+    for (size_t a = 0; a < walls.size() && !jumpRow_[i]; ++a)
+      for (size_t b = a + 1; b < walls.size(); ++b) {
+        const Point<Dim> ua(uw + walls[a] * Dim), ub(uw + walls[b] * Dim);
+        if ((ps_.x[walls[a]] - ps_.x[walls[b]]).norm() < 1.5 * h_ && (ua - ub).norm() > 1e-12 * std::max(1.0, std::max(ua.norm(), ub.norm()))) jumpRow_[i] = 1;
+      }
+  }
+}
+
+// u* -= theta dt grad p_old on fluid particles (-pressure_increment), then u* on the ghosts.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::subtractOldPressureGradient(PetscReal dt)
+{
+  PetscFunctionBeginUser;
+  const PetscInt n = ps_.numOwned();
+  if (opt_.pressureIncrement > 0) {
+    PetscCall(halo_.refreshReals(ps_.data(p_), 1));
+    GfdOperators<Dim> op(ps_, st_);
+    work_.resize(static_cast<size_t>(n) * Dim);
+    op.gradient(ps_.data(p_), work_.data());
+    for (PetscInt i = 0; i < n; ++i)
+      if (isFluid(ps_.kind[i]))
+        for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] -= opt_.pressureIncrement * dt * work_[i * Dim + d];
+  }
+  PetscCall(halo_.refreshReals(ustar_.data(), Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -220,6 +271,15 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   }
   op.divergence(ud, rhs_.data());
   op.divergence(ud, work_.data(), true);
+  if (opt_.wallRhs > 0) { // the wall rows then ask nothing of u itself
+    if (rebuilt_ || jumpRow_.size() != static_cast<size_t>(n)) markWallJumpRows();
+    uppe_.assign(ustar_.begin(), ustar_.end());
+    for (size_t k = 0; k < uppe_.size(); ++k) uppe_[k] -= ps_.data(vel_)[k];
+    tau_.resize(n);
+    op.divergence(uppe_.data(), tau_.data(), true);
+    for (PetscInt i = 0; i < n; ++i)
+      if (!jumpRow_[i]) work_[i] = tau_[i];
+  }
   for (PetscInt i = 0; i < n; ++i) {
     const bool lap = ppe_.laplacianRow(ps_, i);
     rhs_[i]        = !lap ? 0.0 : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
@@ -230,17 +290,23 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   }
   if (corner_.active() && !homogeneous_)
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= corner_.divergence()[i] / dt;
-  PetscCall(ppe_.solve(rhs_.data(), ps_.data(p_), &report_.ppe));
+  double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
+  PetscCall(ppe_.solve(rhs_.data(), phi, &report_.ppe));
   fallbacks_ += report_.ppe.fallbacks;
   if (report_.ppe.reason < 0) {
     PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
                           KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
     PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
   }
-  PetscCall(halo_.refreshReals(ps_.data(p_), 1));
+  PetscCall(halo_.refreshReals(phi, 1));
   PetscCall(PetscLogEventBegin(ev->correction, 0, 0, 0, 0));
   work_.resize(static_cast<size_t>(n) * Dim);
-  op.gradient(ps_.data(p_), work_.data());
+  op.gradient(phi, work_.data());
+  if (phi_ >= 0) {
+    double *p = ps_.data(p_);
+    for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];
+    PetscCall(halo_.refreshReals(p, 1));
+  }
   double *u = ps_.data(vel_);
   PetscReal amax = 0;
   for (PetscInt i = 0; i < n; ++i) {
@@ -327,7 +393,9 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
     const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());
     shifting_.compute(ps_, st_, umax, dt, fluid, gap, shift_);
     if (corner_.active()) corner_.removeFrom(ps_, *scene_, ps_.data(vel_)); // the fit corrects the smooth part only
-    PetscCall(shifting_.apply(ps_, op, {vel_}, shift_));
+    std::vector<int> carried{vel_};
+    if (phi_ >= 0) carried.insert(carried.end(), {p_, phi_}); // the predictor reads p_old at the new position
+    PetscCall(shifting_.apply(ps_, op, carried, shift_));
     if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -472,8 +540,8 @@ PetscErrorCode Simulation<Dim>::monitor(bool force)
   char            rate[32] = "-";
   if (report_.keRate >= 0) PetscCall(PetscSNPrintf(rate, sizeof(rate), "%.2e", (double)report_.keRate));
   PetscCall(PetscPrintf(comm_,
-                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e fallbacks %" PetscInt_FMT " | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
-                        stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, fallbacks_, (double)report_.divMax,
+                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e src %.1e fallbacks %" PetscInt_FMT " | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
+                        stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, (double)(report_.ppe.source * report_.dt), fallbacks_, (double)report_.divMax,
                         (double)report_.divRms, (double)report_.kinetic, rate, report_.wallLimited, (double)elapsed, (double)eta));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -58,6 +58,10 @@ void CheckDistributedEqualsSerial(const char *extra)
 TEST(CavityRun, DistributedEqualsSerial) { CheckDistributedEqualsSerial(""); }
 // The subtracted corner flow goes through the wall mirror's reduction over ranks and the halo.
 TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributedEqualsSerial("-singular_subtraction"); }
+// The wall rows' increment source reads the velocities of ghosts; the curvature goes through the mirror fit.
+TEST(CavityRun, DistributedEqualsSerialWithHybridWallRows) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature"); }
+// The old pressure is carried, shifted and migrated with the particles.
+TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 
 TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
 {

@@ -10,7 +10,12 @@
 // dx = 0.05, and to 0.013 with the quadratic fit at the mirror points. Keeping the odd reflection
 // and adding that curvature (-dummy_normal_curvature) makes the row second order. The error sits
 // in the first row only (docs/walls.md).
+//
+// Then one whole projection of the same field: the default wall rows disturb it at every spacing,
+// the increment source with the curvature (-ppe_wall_rhs increment -dummy_normal_curvature) keeps
+// it to second order.
 #include "test_cavity_cloud.hpp"
+#include <gfdmix/app/simulation.hpp>
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
 #include <gtest/gtest.h>
@@ -125,4 +130,66 @@ TEST(RegularisedLid, WallVelocitiesAndNoSingularFlow)
   EXPECT_NEAR(all[1], 1.0, 1e-14); // the lid centre x = 0.5 is a wall particle at dx = 0.05
   SingularFlow<2> sf;
   EXPECT_FALSE(c.scene.singularFlow(Point<2>(0.1, 0.9), &sf));
+}
+
+// One projection of the same exact field (u* = u, dt = 0.2 dx): how much the projection changes a
+// field that is solenoidal and meets every wall condition. Measured max |P u - u| over the fluid.
+namespace {
+
+struct Change {
+  double first = 0, interior = 0; // max over the first fluid row, and 3 dx or more from every wall
+};
+
+Change ProjectionChange(double dx, const char *extra)
+{
+  const std::string opts = "-scene cavity -re 100 -lid_profile regularised -ppe_ksp_rtol 1e-12 -ppe_pc_type gamg -output_dir test_wall_divergence_output -dx " + std::to_string(dx) + " " + extra;
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, opts.c_str()), 0);
+  Simulation<2> sim;
+  EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+  std::vector<double> ch;
+  EXPECT_EQ(sim.projectionChange(Field, 0.2 * dx, &ch), 0);
+  EXPECT_EQ(sim.destroy(), 0);
+  Change loc, all;
+  for (size_t k = 0; k < ch.size(); k += 3) {
+    const double r = std::min({ch[k], ch[k + 1], 1 - ch[k], 1 - ch[k + 1]});
+    if (r < dx) loc.first = std::max(loc.first, ch[k + 2]);
+    if (r > 3 * dx) loc.interior = std::max(loc.interior, ch[k + 2]);
+  }
+  EXPECT_EQ(MPI_Allreduce(&loc, &all, 2, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD), MPI_SUCCESS);
+  PetscPrintf(PETSC_COMM_WORLD, "dx = %g %s: max |P u - u| first row %.3e, interior %.3e\n", dx, extra, all.first, all.interior);
+  return all;
+}
+
+} // namespace
+
+// Measured (1 rank; 2 ranks agree): max |P u - u| at dx = 0.05, 0.025, 0.0125
+//   default (wall rows' source: fluid-neighbour divergence of u*): 2.07e-2, 1.70e-2, 1.08e-2
+//   -ppe_wall_rhs increment:                                        6.43e-3, 2.02e-3, 5.75e-4
+//   -ppe_wall_rhs increment -dummy_normal_curvature:                8.58e-4, 1.48e-4, 2.26e-5
+// The default's wall rows ask the one-sided divergence of u itself to vanish, which no flow does:
+// the change hardly falls with dx. Asking it of the predictor's change only leaves the first
+// row's truncation error of the odd mirror (order 1.7 here), and the curvature removes that.
+TEST(ProjectionOfASolenoidalField, DefaultWallRowsDisturbItAtEverySpacing)
+{
+  const Change a = ProjectionChange(0.05, ""), b = ProjectionChange(0.025, "");
+  EXPECT_GT(b.first, 0.5 * a.first); // less than first order
+  EXPECT_GT(b.interior, 1e-2);       // and felt in the interior
+}
+
+TEST(ProjectionOfASolenoidalField, IncrementWallRowsWithCurvatureKeepItToSecondOrder)
+{
+  const char  *opt = "-ppe_wall_rhs increment -dummy_normal_curvature";
+  const Change a = ProjectionChange(0.05, opt), b = ProjectionChange(0.025, opt), c = ProjectionChange(0.0125, opt);
+  EXPECT_GT(a.first / b.first, 4.0);
+  EXPECT_GT(b.first / c.first, 4.0);
+  EXPECT_LT(c.first, 5e-5);
+  EXPECT_LT(c.interior, 5e-5);
+}
+
+TEST(ProjectionOfASolenoidalField, IncrementWallRowsAloneConvergeBelowSecondOrder)
+{
+  const Change a = ProjectionChange(0.05, "-ppe_wall_rhs increment"), b = ProjectionChange(0.025, "-ppe_wall_rhs increment");
+  EXPECT_GT(a.first / b.first, 2.5);
+  EXPECT_LT(a.first / b.first, 4.0);
 }

@@ -11,6 +11,7 @@
 #include <gfdmix/solver/time_step.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
 #include <deque>
+#include <functional>
 
 namespace gfdmix {
 
@@ -22,6 +23,8 @@ struct RunOptions {
   PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
   PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
+  PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
+  PetscReal pressureIncrement = 0;       // theta: share of the previous pressure gradient in the predictor
 };
 
 // Diagnostics of one step, for the progress line and the tests.
@@ -48,7 +51,14 @@ public:
   // The linear map of one frozen-particle step on fluid velocities, with all wall velocities set to
   // zero: the projection alone (P = I - G A^-1 D) or with the predictor terms (S = P (I + dt T)).
   // Dense, column-major, on every rank; ndof = Dim * (number of fluid particles), in gid order.
+  // With -pressure_increment > 0 the pressure is part of the state: the dofs are the fluid
+  // velocities followed by the pressure of every particle (rank by rank, in local order).
   PetscErrorCode frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof);
+  // One projection of a given velocity field on the current particles (fluid particles take
+  // field(x), wall particles keep the scene's velocity, dummies are mirrored; u* = u): the change
+  // |P u - u| per owned fluid particle, next to its position (x, y, change). A consistent projection
+  // leaves a discretely solenoidal field that meets the wall conditions nearly unchanged.
+  PetscErrorCode projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change);
   // Gathers (gid -> velocity, pressure, position) of fluid particles onto every rank, sorted by gid.
   PetscErrorCode gatherState(std::vector<double> *state) const;
 
@@ -57,6 +67,8 @@ private:
   PetscErrorCode buildStencils();
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
+  PetscErrorCode subtractOldPressureGradient(PetscReal dt);
+  void           markWallJumpRows();
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode diagnose(PetscReal dt);
   PetscErrorCode checkHealth(PetscReal dt);
@@ -86,12 +98,13 @@ private:
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
-  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1;
+  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1, phi_ = -1;
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
   PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
+  std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
   std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
