@@ -4,6 +4,7 @@
 #include <gfdmix/core/options.hpp>
 #include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/parallel/migrate.hpp>
+#include <gfdmix/solver/wall_jump.hpp>
 #include <gfdmix/io/snapshot_reader.hpp>
 #include <cmath>
 
@@ -76,6 +77,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(corner_.setUp(comm, *scene_, mirror_, scene_->termParameters().nu));
   wallVel_ = ps_.fieldIndex("wall_velocity");
   PetscCheck(!exact_.active() || wallVel_ >= 0, comm, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
+  PetscCheck(opt_.wallRhs != 2 || wallVel_ >= 0, comm, PETSC_ERR_SUP, "-ppe_wall_rhs hybrid needs the wall velocities of the mirror (-dummy_mirror 1)");
   if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
   PetscCall(EnsureOutputDir(comm, opt_.outputDir));
 
@@ -198,30 +200,15 @@ PetscErrorCode Simulation<Dim>::predict(PetscReal dt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// With -ppe_wall_rhs hybrid: the non-fluid rows whose support holds two neighbouring wall
-// particles of different prescribed velocity (the lid ends) keep the velocity form.
+// With -ppe_wall_rhs hybrid: the non-fluid rows whose support holds a jump of the wall velocity
+// (the lid ends) keep the velocity form.
 template <int Dim>
 void Simulation<Dim>::markWallJumpRows()
 {
   const PetscInt n = ps_.numOwned();
-  const double  *uw = wallVel_ >= 0 ? ps_.data(wallVel_) : nullptr;
   jumpRow_.assign(n, 0);
-  if (opt_.wallRhs != 2 || !uw) return;
-  std::vector<PetscInt> walls;
-  for (PetscInt i = 0; i < n; ++i) {
-    if (isFluid(ps_.kind[i])) continue;
-    walls.clear();
-    if (ps_.kind[i] == static_cast<int>(Kind::Wall)) walls.push_back(i);
-    for (PetscInt k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
-      const PetscInt j = nl_.index[k];
-      if (ps_.kind[j] == static_cast<int>(Kind::Wall) && (ps_.x[j] - ps_.x[i]).norm() < kKernelSupport * h_) walls.push_back(j);
-    }
-    for (size_t a = 0; a < walls.size() && !jumpRow_[i]; ++a)
-      for (size_t b = a + 1; b < walls.size(); ++b) {
-        const Point<Dim> ua(uw + walls[a] * Dim), ub(uw + walls[b] * Dim);
-        if ((ps_.x[walls[a]] - ps_.x[walls[b]]).norm() < 1.5 * h_ && (ua - ub).norm() > 1e-12 * std::max(1.0, std::max(ua.norm(), ub.norm()))) jumpRow_[i] = 1;
-      }
-  }
+  if (opt_.wallRhs != 2 || wallVel_ < 0) return;
+  for (PetscInt i = 0; i < n; ++i) jumpRow_[i] = !isFluid(ps_.kind[i]) && SupportHoldsWallJump(ps_, nl_, i, h_, ps_.data(wallVel_));
 }
 
 // u* -= theta dt grad p_old on fluid particles (-pressure_increment), then u* on the ghosts.
@@ -243,24 +230,14 @@ PetscErrorCode Simulation<Dim>::subtractOldPressureGradient(PetscReal dt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.
+// Right-hand side div(u*)/dt on Laplacian rows. Wall rows see only their fluid neighbours: the
+// velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source. With
+// -ppe_wall_rhs increment (hybrid: away from wall-velocity jumps) they take the divergence of u* - u,
+// so that they ask nothing of the velocity itself (docs/walls.md).
 template <int Dim>
-PetscErrorCode Simulation<Dim>::project(PetscReal dt)
+void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op)
 {
-  const LogEvents *ev;
-  PetscFunctionBeginUser;
-  PetscCall(GetLogEvents(&ev));
-  const PetscInt    n = ps_.numOwned();
-  GfdOperators<Dim> op(ps_, st_);
-  if (exact_.active()) {
-    PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
-    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
-    PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
-    if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
-  }
-  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_, &exact_));
-  // Right-hand side div(u*)/dt on Laplacian rows. Wall rows see only their fluid neighbours: the
-  // velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source.
+  const PetscInt n = ps_.numOwned();
   rhs_.resize(n);
   work_.resize(n);
   const double *ud = ustar_.data();
@@ -271,7 +248,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   }
   op.divergence(ud, rhs_.data());
   op.divergence(ud, work_.data(), true);
-  if (opt_.wallRhs > 0) { // the wall rows then ask nothing of u itself
+  if (opt_.wallRhs > 0) {
     if (rebuilt_ || jumpRow_.size() != static_cast<size_t>(n)) markWallJumpRows();
     uppe_.assign(ustar_.begin(), ustar_.end());
     for (size_t k = 0; k < uppe_.size(); ++k) uppe_[k] -= ps_.data(vel_)[k];
@@ -290,6 +267,25 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   }
   if (corner_.active() && !homogeneous_)
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= corner_.divergence()[i] / dt;
+}
+
+// PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::project(PetscReal dt)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  const PetscInt    n = ps_.numOwned();
+  GfdOperators<Dim> op(ps_, st_);
+  if (exact_.active()) {
+    PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
+    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
+    PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+    if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
+  }
+  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_, &exact_));
+  ppeRightHandSide(dt, op);
   double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
   PetscCall(ppe_.solve(rhs_.data(), phi, &report_.ppe));
   fallbacks_ += report_.ppe.fallbacks;

@@ -1,6 +1,7 @@
 // Exact-projection PPE rows: E = D_f G through MatMatMult.
 #include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/solver/exact_rows.hpp>
+#include <gfdmix/solver/wall_jump.hpp>
 #include <algorithm>
 
 namespace gfdmix {
@@ -21,28 +22,20 @@ PetscErrorCode ExactRows<Dim>::setFromOptions(MPI_Comm comm)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// A jump: two wall particles within the kernel support, next to each other (closer than 1.5 h), whose
-// prescribed velocities differ by more than round-off. The skin of the lists does not count, so
-// the rows do not depend on when the lists were built.
 template <int Dim>
 bool ExactRows<Dim>::wantRow(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscInt i, const double *uw) const
 {
   if (!isFluid(ps.kind[i])) return false;
   if (set_ == ExactRowSet::All) return true;
-  const NeighborList   &nl = *st.nl;
-  std::vector<PetscInt> walls;
-  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-    const PetscInt j = nl.index[k];
-    if (ps.kind[j] == static_cast<int>(Kind::Wall) && (ps.x[j] - ps.x[i]).norm() < kKernelSupport * st.h) walls.push_back(j);
-  }
-  if (set_ == ExactRowSet::NearWall) return !walls.empty();
-  for (size_t a = 0; a < walls.size(); ++a)
-    for (size_t b = a + 1; b < walls.size(); ++b) {
-      const Point<Dim> ua(uw + walls[a] * Dim), ub(uw + walls[b] * Dim);
-      const double     scale = std::max(1.0, std::max(ua.norm(), ub.norm()));
-      if ((ps.x[walls[a]] - ps.x[walls[b]]).norm() < 1.5 * st.h && (ua - ub).norm() > 1e-12 * scale) return true;
+  const NeighborList &nl = *st.nl;
+  if (set_ == ExactRowSet::NearWall) {
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      if (ps.kind[j] == static_cast<int>(Kind::Wall) && (ps.x[j] - ps.x[i]).norm() < kKernelSupport * st.h) return true;
     }
-  return false;
+    return false;
+  }
+  return SupportHoldsWallJump(ps, nl, i, st.h, uw);
 }
 
 // D_f: (D_f v)_i = sum_k g_ik . (v_i - v_j(k)) over the fluid entries of v (the corrected

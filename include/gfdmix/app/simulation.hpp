@@ -69,6 +69,7 @@ private:
   PetscErrorCode project(PetscReal dt);
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
   void           markWallJumpRows();
+  void           ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode diagnose(PetscReal dt);
   PetscErrorCode checkHealth(PetscReal dt);
