@@ -155,6 +155,7 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
     PetscCall(BuildNeighborList(ps_, radius, &nl_));
     xBuilt_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
     PetscCall(halo_.globalIndices(comm_, &rowIndex_));
+    if (opt_.wallRhs > 0) markWallJumpRows(); // walls do not move: the rows change with the local order only
     ++rebuilds_;
   } else {
     PetscCall(halo_.refreshPositions(ps_));
@@ -247,9 +248,8 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
     ud = uppe_.data();
   }
   op.divergence(ud, rhs_.data());
-  op.divergence(ud, work_.data(), true);
+  if (opt_.wallRhs != 1) op.divergence(ud, work_.data(), true); // the velocity form, where rows keep it
   if (opt_.wallRhs > 0) {
-    if (rebuilt_ || jumpRow_.size() != static_cast<size_t>(n)) markWallJumpRows();
     uppe_.assign(ustar_.begin(), ustar_.end());
     for (size_t k = 0; k < uppe_.size(); ++k) uppe_[k] -= ps_.data(vel_)[k];
     tau_.resize(n);

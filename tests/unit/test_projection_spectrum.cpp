@@ -88,8 +88,9 @@ TEST(ProjectionSpectrum, HybridWallRowsJitteredCloud) { CheckSet("-ppe_wall_rhs 
 TEST(ProjectionSpectrum, HybridWallRowsParticlesFromARun) { CheckSet("-ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 // A share theta of the old pressure gradient in the predictor (-pressure_increment) makes the
 // pressure part of the state (the map acts on velocities and pressures). theta = 0.5 is stable on
-// the three sets (particles of a run: rho(S) - 1 = -9.9e-3 / -1.0e-3, not repeated here); at Re = 1000 rho(S) - 1 is +1.2e-3 at 0.8 on the lattice, +7.2e-4 at 0.6 on the
-// jittered cloud, and the incremental scheme (theta = 1) is unstable everywhere (+1.9e-2 to +5.7e-2).
+// the three sets (particles of a run: rho(S) - 1 = -9.9e-3 / -1.0e-3, not repeated here). At
+// Re = 1000 rho(S) - 1 is +1.2e-3 at theta = 0.8 on the lattice and +7.2e-4 at 0.6 on the jittered
+// cloud; the incremental scheme (theta = 1) is unstable everywhere (+1.9e-2 to +5.7e-2).
 TEST(ProjectionSpectrum, HalfPressureIncrementRegularLattice) { CheckSet("-pressure_increment 0.5", 0); }
 TEST(ProjectionSpectrum, HalfPressureIncrementJitteredCloud) { CheckSet("-pressure_increment 0.5 -jitter 0.2", 0); }
 TEST(DISABLED_ProjectionSpectrumIncremental, JitteredCloud) { CheckSet("-pressure_increment 1 -jitter 0.2", 0); }
