@@ -7,6 +7,7 @@ PNG plots (error against spacing, error against wall time) into docs/.
     tools/cavity_study.py --cases 100:0.05:30   # Re:dx:t_end[:solver options], comma separated
     tools/cavity_study.py --reuse               # re-analyse finished runs without running them again
     tools/cavity_study.py --reuse --resume      # also continue unfinished runs from their newest snapshot
+    tools/cavity_study.py --name hybrid -- -ppe_wall_rhs hybrid   # a variant: own runs and docs files
 
 Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line. A run
 continued with -restart (--resume, e.g. after a wall-time limit) appends to its log, and its wall time
@@ -14,6 +15,7 @@ is the sum over the segments ("Run failed" gives a failed segment's time; for a 
 progress line counts, so the steps after it are missing from the sum).
 """
 import argparse
+import math
 import os
 import platform
 import re as regex
@@ -136,19 +138,48 @@ def write_table(rows, path, command, ranks):
         lines.append(f"| {r['re']} | {r['dx']:g} | {r['options'] or '-'} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
                      f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
                      f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |")
+    lines += ["", "Observed order between successive spacings, from the larger line's max error against the main "
+              "reference (final snapshot): log(e1 / e2) / log(dx1 / dx2).", "",
+              "| Re | dx1 -> dx2 | e1 | e2 | order |", "|---|---|---|---|---|"]
+    for re_ in sorted({r["re"] for r in rows}):
+        ref = "Botella" if re_ == 1000 else "Ghia"
+        pts = sorted(((r["dx"], max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows if r["re"] == re_ and ref in r), reverse=True)
+        for (d1, e1), (d2, e2) in zip(pts, pts[1:]):
+            lines.append(f"| {re_} ({ref}) | {d1:g} -> {d2:g} | {100 * e1:.2f} % | {100 * e2:.2f} % | "
+                         f"{math.log(e1 / e2) / math.log(d1 / d2):.2f} |")
     path.write_text("\n".join(lines) + "\n")
 
 
-def plot(rows, png_dx, png_wall):
+def read_table(path):
+    """The rows of a table write_table wrote, with what plot needs (Re, dx, wall time, max errors)."""
+    rows = []
+    for line in path.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 12 or not cells[0].isdigit():
+            continue
+        row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5])}
+        for ref, col in (("Ghia", 7), ("Botella", 9)):
+            if cells[col] != "-":
+                row[ref] = {line: (float(cells[col + k].split()[0]) / 100, float(cells[col + k].split()[2].strip("(")) / 100)
+                            for k, line in enumerate("uv")}
+        rows.append(row)
+    return rows
+
+
+def plot(studies, png_dx, png_wall):
+    """studies: (label, rows) pairs; the first is this study, the others are overlaid dashed."""
     for png, key, label in ((png_dx, "dx", "particle spacing dx"), (png_wall, "wall", "wall time [s]")):
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        for re_ in sorted({r["re"] for r in rows}):
-            for ref, marker in (("Ghia", "o"), ("Botella", "x")):
-                pts = [(r[key], 100 * max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows
-                       if r["re"] == re_ and ref in r and key in r]
-                if pts:
-                    pts.sort()
-                    ax.loglog(*zip(*pts), marker=marker, label=f"Re = {re_} vs {ref}")
+        for k, (name, rows) in enumerate(studies):
+            for re_ in sorted({r["re"] for r in rows}):
+                for ref, marker in (("Ghia", "o"), ("Botella", "x")):
+                    pts = [(r[key], 100 * max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows
+                           if r["re"] == re_ and ref in r and key in r]
+                    if pts:
+                        pts.sort()
+                        tag = f" ({name})" if len(studies) > 1 else ""
+                        ax.loglog(*zip(*pts), marker=marker, linestyle="-" if k == 0 else "--",
+                                  label=f"Re = {re_} vs {ref}{tag}")
         ax.set_xlabel(label)
         ax.set_ylabel("larger centre-line max error [% of range]")
         ax.grid(True, which="both", alpha=0.3)
@@ -163,21 +194,29 @@ def main(argv=None):
     p.add_argument("--cases", default=DEFAULT_CASES, help="Re:dx:t_end[:solver options], comma separated")
     p.add_argument("--ranks", type=int, default=2)
     p.add_argument("--out", type=Path, default=ROOT / "output" / "study")
+    p.add_argument("--name", default="", help="variant name: runs go to OUT/NAME, results to docs/*_NAME.*")
     p.add_argument("--docs", type=Path, default=ROOT / "docs")
     p.add_argument("--exe", type=Path, default=ROOT / "build" / "gfdmix", help="solver binary")
     p.add_argument("--reuse", action="store_true", help="analyse finished runs again without re-running them")
     p.add_argument("--resume", action="store_true", help="continue unfinished runs from their newest snapshot (-restart)")
+    p.add_argument("--compare", nargs="*", default=[], metavar="NAME",
+                   help="overlay the plots with other studies' tables (docs/cavity_study[_NAME].md; 'default' for no name)")
     p.add_argument("extra", nargs="*", help="further solver options, after --")
     args = p.parse_args(argv)
+    out_root = args.out / args.name if args.name else args.out
+    suffix = f"_{args.name}" if args.name else ""
     rows = []
     for re_, dx, t_end, opts in parse_cases(args.cases):
-        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, args.out, opts + args.extra, args.reuse, args.resume)
+        out, log = run_case(args.exe, re_, dx, t_end, args.ranks, out_root, opts + args.extra, args.reuse, args.resume)
         rows.append(summarise(re_, dx, out, log))
         rows[-1]["options"] = " ".join(opts + args.extra)
         print(rows[-1], flush=True)
     command = "tools/cavity_study.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    write_table(rows, args.docs / "cavity_study.md", command.strip(), args.ranks)
-    plot(rows, args.docs / "cavity_error_vs_dx.png", args.docs / "cavity_error_vs_walltime.png")
+    write_table(rows, args.docs / f"cavity_study{suffix}.md", command.strip(), args.ranks)
+    studies = [(args.name or "default", rows)]
+    for other in args.compare:
+        studies.append((other, read_table(args.docs / ("cavity_study.md" if other == "default" else f"cavity_study_{other}.md"))))
+    plot(studies, args.docs / f"cavity_error_vs_dx{suffix}.png", args.docs / f"cavity_error_vs_walltime{suffix}.png")
     return 0
 
 
