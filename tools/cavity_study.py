@@ -158,6 +158,10 @@ def read_table(path):
         if len(cells) != 12 or not cells[0].isdigit():
             continue
         row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5])}
+        spread_cell = regex.match(r"(\w+): ([0-9.]+) / ([0-9.]+) / ([0-9.]+) %", cells[11])
+        if spread_cell:
+            ref, lo, mean, hi = spread_cell.group(1), *(float(spread_cell.group(g)) / 100 for g in (2, 3, 4))
+            row["spread"] = (ref, lo, mean, hi, None, None)
         for ref, col in (("Ghia", 7), ("Botella", 9)):
             if cells[col] != "-":
                 row[ref] = {line: (float(cells[col + k].split()[0]) / 100, float(cells[col + k].split()[2].strip("(")) / 100)
@@ -166,24 +170,41 @@ def read_table(path):
     return rows
 
 
+# The issue's targets: (Re, reference, dx) -> larger line's max error [%].
+TARGETS = {(100, "Ghia", 0.05): 2.0, (1000, "Ghia", 0.05): 2.5, (1000, "Botella", 0.05): 3.0,
+           (1000, "Botella", 0.025): 1.5, (1000, "Botella", 0.0125): 0.75}
+
+
 def plot(studies, png_dx, png_wall):
-    """studies: (label, rows) pairs; the first is this study, the others are overlaid dashed."""
+    """studies: (label, rows) pairs; the first is this study (solid), the others are overlaid dashed.
+    One colour per Reynolds number and reference; the bars span the last quarter of each run."""
+    colours = {}
     for png, key, label in ((png_dx, "dx", "particle spacing dx"), (png_wall, "wall", "wall time [s]")):
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, ax = plt.subplots(figsize=(6.5, 5))
         for k, (name, rows) in enumerate(studies):
             for re_ in sorted({r["re"] for r in rows}):
                 for ref, marker in (("Ghia", "o"), ("Botella", "x")):
-                    pts = [(r[key], 100 * max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows
-                           if r["re"] == re_ and ref in r and key in r]
-                    if pts:
-                        pts.sort()
-                        tag = f" ({name})" if len(studies) > 1 else ""
-                        ax.loglog(*zip(*pts), marker=marker, linestyle="-" if k == 0 else "--",
-                                  label=f"Re = {re_} vs {ref}{tag}")
+                    sel = sorted((r for r in rows if r["re"] == re_ and ref in r and key in r), key=lambda r: r[key])
+                    if not sel:
+                        continue
+                    xs = [r[key] for r in sel]
+                    ys = [100 * max(r[ref]["u"][0], r[ref]["v"][0]) for r in sel]
+                    colour = colours.setdefault((re_, ref), f"C{len(colours)}")
+                    tag = f" ({name})" if len(studies) > 1 else ""
+                    ax.loglog(xs, ys, marker=marker, color=colour, linestyle="-" if k == 0 else "--",
+                              label=f"Re = {re_} vs {ref}{tag}")
+                    bars = [(x, y, r["spread"]) for x, y, r in zip(xs, ys, sel) if r.get("spread") and r["spread"][0] == ref]
+                    for x, y, (_, lo, _, hi, _, _) in bars:
+                        ax.plot([x, x], [100 * lo, 100 * hi], color=colour, alpha=0.5, linewidth=3)
+                    if key == "dx" and k == 0:
+                        tx = [(d, t) for (tr, tref, d), t in TARGETS.items() if tr == re_ and tref == ref]
+                        if tx:
+                            ax.plot(*zip(*tx), linestyle="none", marker="*", markersize=11, color=colour,
+                                    markeredgecolor="k", label=f"target, Re = {re_} vs {ref}")
         ax.set_xlabel(label)
         ax.set_ylabel("larger centre-line max error [% of range]")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(png, dpi=120)
         plt.close(fig)
