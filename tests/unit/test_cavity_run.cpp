@@ -60,6 +60,9 @@ TEST(CavityRun, DistributedEqualsSerial) { CheckDistributedEqualsSerial(""); }
 TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributedEqualsSerial("-singular_subtraction"); }
 // The wall rows' increment source reads the velocities of ghosts; the curvature goes through the mirror fit.
 TEST(CavityRun, DistributedEqualsSerialWithHybridWallRows) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature"); }
+// The configuration recommended for fine spacings: the hybrid rows keep the velocity form at the lid
+// ends, where the subtraction's share of the divergence is taken off the fluid rows only.
+TEST(CavityRun, DistributedEqualsSerialWithHybridRowsAndCornerSubtraction) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature -singular_subtraction"); }
 // The old pressure is carried, shifted and migrated with the particles.
 TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 
