@@ -86,6 +86,11 @@ def run_case(exe, re_, dx, t_end, ranks, out_root, extra, reuse, resume):
     return out, log.read_text()
 
 
+def main_reference(re_):
+    """The reference convergence is judged against: Botella & Peyret at Re = 1000, else Ghia."""
+    return "Botella" if re_ == 1000 else "Ghia"
+
+
 def summarise(re_, dx, out, log):
     """Errors of the final snapshot plus run statistics from the log."""
     done = FINISHED.search(log)
@@ -100,7 +105,7 @@ def summarise(re_, dx, out, log):
     # the last quarter of the run says how much one snapshot can be trusted. The last one is scored.
     latest = xdmf_reader.last_entry(entries).time
     recent = sorted((e for e in entries if e.time >= 0.75 * latest), key=lambda e: e.time)
-    main = "botella" if re_ == 1000 else "ghia"
+    main = main_reference(re_).lower()
     spread = []
     for e in recent:
         record = cavity_centerlines.compare(xdmf_reader.load_snapshot(xmf, e), re_)
@@ -142,7 +147,7 @@ def write_table(rows, path, command, ranks):
               "reference (final snapshot): log(e1 / e2) / log(dx1 / dx2).", "",
               "| Re | dx1 -> dx2 | e1 | e2 | order |", "|---|---|---|---|---|"]
     for re_ in sorted({r["re"] for r in rows}):
-        ref = "Botella" if re_ == 1000 else "Ghia"
+        ref = main_reference(re_)
         pts = sorted(((r["dx"], max(r[ref]["u"][0], r[ref]["v"][0])) for r in rows if r["re"] == re_ and ref in r), reverse=True)
         for (d1, e1), (d2, e2) in zip(pts, pts[1:]):
             lines.append(f"| {re_} ({ref}) | {d1:g} -> {d2:g} | {100 * e1:.2f} % | {100 * e2:.2f} % | "
@@ -193,9 +198,9 @@ def plot(studies, png_dx, png_wall):
                     tag = f" ({name})" if len(studies) > 1 else ""
                     ax.loglog(xs, ys, marker=marker, color=colour, linestyle="-" if k == 0 else "--",
                               label=f"Re = {re_} vs {ref}{tag}")
-                    bars = [(x, y, r["spread"]) for x, y, r in zip(xs, ys, sel) if r.get("spread") and r["spread"][0] == ref]
-                    for x, y, (_, lo, _, hi, _, _) in bars:
-                        ax.plot([x, x], [100 * lo, 100 * hi], color=colour, alpha=0.5, linewidth=3)
+                    for x, r in zip(xs, sel):
+                        if r.get("spread") and r["spread"][0] == ref:
+                            ax.plot([x, x], [100 * r["spread"][1], 100 * r["spread"][3]], color=colour, alpha=0.5, linewidth=3)
                     if key == "dx" and k == 0:
                         tx = [(d, t) for (tr, tref, d), t in TARGETS.items() if tr == re_ and tref == ref]
                         if tx:

@@ -7,7 +7,6 @@ reading the table back (as --compare does) must return the errors and wall times
 
 Run: /usr/bin/python3 tests/tools/test_cavity_study.py   (exit status 1 if any check fails)
 """
-import math
 import sys
 import tempfile
 from pathlib import Path
