@@ -10,11 +10,15 @@ reports, for the snapshot nearest --time (default: the last):
 - the sum of div(u) dV (dV = dx^2 per fluid particle, from the 'divergence' field gfdmix writes)
   over the four corner squares of side --corner and over the rest of the cavity;
 - the net flux through the two centre lines, integrated from the quadratic MLS reconstruction of
-  tools/cavity_centerlines.py on its dense sample.
+  tools/cavity_centerlines.py on its dense sample;
+- with --rows, the rms and mean of the divergence by region: the interior (more than 3 dx from every
+  wall), the first particle row along each wall (without the 3 dx next to the lid ends), and the
+  lid's first row in bands along x, where the lid ends leave their noise.
 
     /usr/bin/python3 tools/cavity_mass_balance.py output/cavity_single_re1000 --re 1000
 """
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -44,6 +48,38 @@ def corner_sources(snapshot, corner):
     return {name: float((div[fluid & mask] * dv).sum()) for name, mask in regions.items()}
 
 
+LID_BANDS = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0)
+
+
+def divergence_by_region(x, y, div, dx, end_zone=3.0):
+    """(name, rms, mean, count) of the divergence of fluid particles at (x, y) by region. A particle is
+    in the first row of a wall when it is at most dx from it; the regions along the walls leave out the
+    particles within end_zone dx of a lid end (0, 1) or (1, 1); the lid bands keep them."""
+    wall_distance = np.minimum.reduce([x, 1 - x, y, 1 - y])
+    away_from_ends = np.minimum(np.hypot(x, y - 1), np.hypot(x - 1, y - 1)) > end_zone * dx
+    first = wall_distance <= dx
+    regions = [("interior (> 3 dx from the walls)", wall_distance > 3 * dx)]
+    for name, mask in (("lid", 1 - y <= dx), ("bottom", y <= dx), ("left", x <= dx), ("right", 1 - x <= dx)):
+        regions.append((f"first row, {name}", first & mask & away_from_ends))
+    lid = 1 - y <= dx
+    for a, b in zip(LID_BANDS[:-1], LID_BANDS[1:]):
+        regions.append((f"lid first row, {a:.1f} <= x < {b:.1f}", lid & (x >= a) & (x < b)))
+    out = []
+    for name, mask in regions:
+        d = div[mask]
+        out.append((name, float(np.sqrt((d ** 2).mean())) if d.size else float("nan"),
+                    float(d.mean()) if d.size else float("nan"), int(d.size)))
+    return out
+
+
+def fluid_divergence(snapshot):
+    kind = np.asarray(snapshot.attributes["kind"]).ravel()
+    fluid = kind == cavity_centerlines.KINDS_USED[0]
+    div = np.asarray(snapshot.attributes["divergence"]).ravel()[fluid]
+    x, y = snapshot.position[fluid, 0], snapshot.position[fluid, 1]
+    return x, y, div, math.sqrt(1.0 / fluid.sum())
+
+
 def centre_fluxes(snapshot, re):
     record = cavity_centerlines.compare(snapshot, re)
     return {line: float(np.trapz(record["dense"][line]["sampled"], record["dense"][line]["coordinate"]))
@@ -56,6 +92,7 @@ def main(argv=None):
     p.add_argument("--re", type=int, default=1000, help="Reynolds number (selects the reference tables)")
     p.add_argument("--time", type=float, help="snapshot time (nearest is taken; default: last)")
     p.add_argument("--corner", type=float, default=0.15, help="side of the corner squares (default 0.15)")
+    p.add_argument("--rows", action="store_true", help="also the divergence by region (interior, first rows, lid bands)")
     a = p.parse_args(argv)
     xmf = a.output_dir / "gfdmix.xmf"
     entries = xdmf_reader.read_series(xmf)
@@ -66,6 +103,9 @@ def main(argv=None):
     print(f"{a.output_dir} at t = {t:g}")
     print("  sum div(u) dV: " + ", ".join(f"{k} {v:+.5f}" for k, v in sources.items()))
     print(f"  net flux: u through x = 0.5 {fluxes['u']:+.5f}, v through y = 0.5 {fluxes['v']:+.5f}")
+    if a.rows:
+        for name, rms, mean, count in divergence_by_region(*fluid_divergence(snapshot)):
+            print(f"  div(u) {name}: rms {rms:.3f}, mean {mean:+.3f} ({count} particles)")
 
 
 if __name__ == "__main__":
