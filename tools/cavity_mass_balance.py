@@ -29,23 +29,27 @@ import cavity_centerlines  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 
-def corner_sources(snapshot, corner):
+def fluid_divergence(snapshot):
+    """Positions, divergence and spacing of the fluid particles (they share the unit cavity)."""
     kind = np.asarray(snapshot.attributes["kind"]).ravel()
     fluid = kind == cavity_centerlines.KINDS_USED[0]
-    div = np.asarray(snapshot.attributes["divergence"]).ravel()
-    x, y = snapshot.position[:, 0], snapshot.position[:, 1]
-    dv = 1.0 / fluid.sum()  # the particles share the unit cavity
+    div = np.asarray(snapshot.attributes["divergence"]).ravel()[fluid]
+    x, y = snapshot.position[fluid, 0], snapshot.position[fluid, 1]
+    return x, y, div, math.sqrt(1.0 / fluid.sum())
+
+
+def corner_sources(x, y, div, dx, corner):
     regions = {
         "top-left": (x < corner) & (y > 1 - corner),
         "top-right": (x > 1 - corner) & (y > 1 - corner),
         "bottom-left": (x < corner) & (y < corner),
         "bottom-right": (x > 1 - corner) & (y < corner),
     }
-    rest = np.ones_like(fluid)
+    rest = np.ones_like(x, dtype=bool)
     for mask in regions.values():
         rest &= ~mask
     regions["rest"] = rest
-    return {name: float((div[fluid & mask] * dv).sum()) for name, mask in regions.items()}
+    return {name: float((div[mask] * dx * dx).sum()) for name, mask in regions.items()}
 
 
 LID_BANDS = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0)
@@ -57,27 +61,17 @@ def divergence_by_region(x, y, div, dx, end_zone=3.0):
     particles within end_zone dx of a lid end (0, 1) or (1, 1); the lid bands keep them."""
     wall_distance = np.minimum.reduce([x, 1 - x, y, 1 - y])
     away_from_ends = np.minimum(np.hypot(x, y - 1), np.hypot(x - 1, y - 1)) > end_zone * dx
-    first = wall_distance <= dx
+    rows = {"lid": 1 - y <= dx, "bottom": y <= dx, "left": x <= dx, "right": 1 - x <= dx}
     regions = [("interior (> 3 dx from the walls)", wall_distance > 3 * dx)]
-    for name, mask in (("lid", 1 - y <= dx), ("bottom", y <= dx), ("left", x <= dx), ("right", 1 - x <= dx)):
-        regions.append((f"first row, {name}", first & mask & away_from_ends))
-    lid = 1 - y <= dx
-    for a, b in zip(LID_BANDS[:-1], LID_BANDS[1:]):
-        regions.append((f"lid first row, {a:.1f} <= x < {b:.1f}", lid & (x >= a) & (x < b)))
+    regions += [(f"first row, {name}", mask & away_from_ends) for name, mask in rows.items()]
+    regions += [(f"lid first row, {a:.1f} <= x < {b:.1f}", rows["lid"] & (x >= a) & (x < b))
+                for a, b in zip(LID_BANDS[:-1], LID_BANDS[1:])]
     out = []
     for name, mask in regions:
         d = div[mask]
         out.append((name, float(np.sqrt((d ** 2).mean())) if d.size else float("nan"),
                     float(d.mean()) if d.size else float("nan"), int(d.size)))
     return out
-
-
-def fluid_divergence(snapshot):
-    kind = np.asarray(snapshot.attributes["kind"]).ravel()
-    fluid = kind == cavity_centerlines.KINDS_USED[0]
-    div = np.asarray(snapshot.attributes["divergence"]).ravel()[fluid]
-    x, y = snapshot.position[fluid, 0], snapshot.position[fluid, 1]
-    return x, y, div, math.sqrt(1.0 / fluid.sum())
 
 
 def centre_fluxes(snapshot, re):
@@ -98,13 +92,14 @@ def main(argv=None):
     entries = xdmf_reader.read_series(xmf)
     entry = xdmf_reader.last_entry(entries) if a.time is None else xdmf_reader.entry_at(entries, a.time)
     snapshot = xdmf_reader.load_snapshot(xmf, entry)
-    sources = corner_sources(snapshot, a.corner)
+    fluid = fluid_divergence(snapshot)
+    sources = corner_sources(*fluid, a.corner)
     fluxes, t = centre_fluxes(snapshot, a.re)
     print(f"{a.output_dir} at t = {t:g}")
     print("  sum div(u) dV: " + ", ".join(f"{k} {v:+.5f}" for k, v in sources.items()))
     print(f"  net flux: u through x = 0.5 {fluxes['u']:+.5f}, v through y = 0.5 {fluxes['v']:+.5f}")
     if a.rows:
-        for name, rms, mean, count in divergence_by_region(*fluid_divergence(snapshot)):
+        for name, rms, mean, count in divergence_by_region(*fluid):
             print(f"  div(u) {name}: rms {rms:.3f}, mean {mean:+.3f} ({count} particles)")
 
 

@@ -180,6 +180,23 @@ TARGETS = {(100, "Ghia", 0.05): 2.0, (1000, "Ghia", 0.05): 2.5, (1000, "Botella"
            (1000, "Botella", 0.025): 1.5, (1000, "Botella", 0.0125): 0.75}
 
 
+def plot_series(ax, sel, key, ref, colour, solid, label):
+    """One study's larger-line error against key for one (Re, reference), with its last-quarter bars."""
+    xs = [r[key] for r in sel]
+    ys = [100 * max(r[ref]["u"][0], r[ref]["v"][0]) for r in sel]
+    ax.loglog(xs, ys, marker="o" if ref == "Ghia" else "x", color=colour, linestyle="-" if solid else "--", label=label)
+    for x, r in zip(xs, sel):
+        if r.get("spread") and r["spread"][0] == ref:
+            ax.plot([x, x], [100 * r["spread"][1], 100 * r["spread"][3]], color=colour, alpha=0.5, linewidth=3)
+
+
+def plot_targets(ax, re_, ref, colour):
+    tx = [(d, t) for (tr, tref, d), t in TARGETS.items() if tr == re_ and tref == ref]
+    if tx:
+        ax.plot(*zip(*tx), linestyle="none", marker="*", markersize=11, color=colour, markeredgecolor="k",
+                label=f"target, Re = {re_} vs {ref}")
+
+
 def plot(studies, png_dx, png_wall):
     """studies: (label, rows) pairs; the first is this study (solid), the others are overlaid dashed.
     One colour per Reynolds number and reference; the bars span the last quarter of each run."""
@@ -187,25 +204,16 @@ def plot(studies, png_dx, png_wall):
     for png, key, label in ((png_dx, "dx", "particle spacing dx"), (png_wall, "wall", "wall time [s]")):
         fig, ax = plt.subplots(figsize=(6.5, 5))
         for k, (name, rows) in enumerate(studies):
+            tag = f" ({name})" if len(studies) > 1 else ""
             for re_ in sorted({r["re"] for r in rows}):
-                for ref, marker in (("Ghia", "o"), ("Botella", "x")):
+                for ref in ("Ghia", "Botella"):
                     sel = sorted((r for r in rows if r["re"] == re_ and ref in r and key in r), key=lambda r: r[key])
                     if not sel:
                         continue
-                    xs = [r[key] for r in sel]
-                    ys = [100 * max(r[ref]["u"][0], r[ref]["v"][0]) for r in sel]
                     colour = colours.setdefault((re_, ref), f"C{len(colours)}")
-                    tag = f" ({name})" if len(studies) > 1 else ""
-                    ax.loglog(xs, ys, marker=marker, color=colour, linestyle="-" if k == 0 else "--",
-                              label=f"Re = {re_} vs {ref}{tag}")
-                    for x, r in zip(xs, sel):
-                        if r.get("spread") and r["spread"][0] == ref:
-                            ax.plot([x, x], [100 * r["spread"][1], 100 * r["spread"][3]], color=colour, alpha=0.5, linewidth=3)
+                    plot_series(ax, sel, key, ref, colour, k == 0, f"Re = {re_} vs {ref}{tag}")
                     if key == "dx" and k == 0:
-                        tx = [(d, t) for (tr, tref, d), t in TARGETS.items() if tr == re_ and tref == ref]
-                        if tx:
-                            ax.plot(*zip(*tx), linestyle="none", marker="*", markersize=11, color=colour,
-                                    markeredgecolor="k", label=f"target, Re = {re_} vs {ref}")
+                        plot_targets(ax, re_, ref, colour)
         ax.set_xlabel(label)
         ax.set_ylabel("larger centre-line max error [% of range]")
         ax.grid(True, which="both", alpha=0.3)

@@ -37,7 +37,7 @@ def main():
     checks = [
         ("interior rms", stats["interior (> 3 dx from the walls)"][0], 2.0),
         ("interior mean", stats["interior (> 3 dx from the walls)"][1], -2.0),
-        ("interior count", stats["interior (> 3 dx from the walls)"][2], int((wall_distance > 3 * DX).sum())),
+        ("interior count", stats["interior (> 3 dx from the walls)"][2], 14 * 14),
         ("lid first row mean", lid_first[1], 4.0 / 14),
         ("lid first row count", lid_first[2], 14),
         ("bottom first row rms", stats["first row, bottom"][0], 0.0),
