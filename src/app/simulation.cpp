@@ -387,7 +387,7 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
     PetscCall(halo_.refreshPositions(ps_)); // the shift sees its neighbours where they moved to
     GfdOperators<Dim>   op(ps_, st_);
     const PetscReal     umax = std::max(report_.umax, scene_->referenceSpeed());
-    shifting_.compute(ps_, st_, umax, dt, fluid, gap, shift_);
+    shifting_.compute(ps_, st_, ps_.data(vel_), umax, dt, fluid, gap, shift_);
     if (corner_.active()) corner_.removeFrom(ps_, *scene_, ps_.data(vel_)); // the fit corrects the smooth part only
     std::vector<int> carried{vel_};
     if (phi_ >= 0) carried.insert(carried.end(), {p_, phi_}); // the predictor reads p_old at the new position

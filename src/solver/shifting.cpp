@@ -14,6 +14,10 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-coeff", "Shifting coefficient C (0 disables shifting)", &coeff_, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   PetscCall(PetscOptionsBool("-mirror", "Walls act on the shift through mirror images of the fluid particles (not through wall and dummy particles)", "gfdmix", mirror_, &mirror_, nullptr));
   PetscCall(GfdOptionsRangeInt("-correction", "Order of the Taylor correction of shifted fields: 1 (gradient) or 2 (quadratic least-squares fit)", &correction_, 1, 2, nullptr));
+  const char *speeds[] = {"max", "local"};
+  PetscInt    speed    = localSpeed_ ? 1 : 0;
+  PetscCall(PetscOptionsEList("-speed", "Speed U in the shift C U dt: the largest speed in the domain (Xu et al. 2009) or the particle's own speed (Skillen et al. 2013)", "gfdmix", speeds, 2, speeds[speed], &speed, nullptr));
+  localSpeed_ = speed == 1 ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(GfdOptionsRangeReal("-cap", "Largest shift per step in units of h", &cap_, 0, Bound::Open, 1, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -58,7 +62,7 @@ void Shifting<Dim>::actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl,
 }
 
 template <int Dim>
-void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
+void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const double *u, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
                             std::vector<double> &dr) const
 {
   const NeighborList     &nl      = *st.nl;
@@ -74,7 +78,8 @@ void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st,
     rbar /= r.size();
     Point<Dim> s = Point<Dim>::Zero();
     for (const auto &d : r) s += (rbar * rbar / d.squaredNorm()) * d.normalized();
-    s *= coeff_ * umax * dt;
+    const double speed = localSpeed_ ? Eigen::Map<const Eigen::Matrix<double, Dim, 1>>(u + i * Dim).norm() : umax;
+    s *= coeff_ * speed * dt;
     if (s.norm() > capLen) s *= capLen / s.norm();
     // Never through a wall: clip the shift so the particle stays `margin` inside the fluid box.
     for (int d = 0; d < Dim; ++d) {

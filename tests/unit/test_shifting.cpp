@@ -29,7 +29,7 @@ ShiftResult MeasureInitialShift(const char *variant)
   const ParticleSet<2> &ps    = c.ps;
   const double radius = kKernelSupport * scene.smoothingLength(), dt = 0.01, scale = 0.1 * 1.0 * dt;
   std::vector<double> dr;
-  shift.compute(ps, c.st, 1.0, dt, scene.fluidRegion(), 0.0, dr);
+  shift.compute(ps, c.st, nullptr, 1.0, dt, scene.fluidRegion(), 0.0, dr);
   ShiftResult loc;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (!isFluid(ps.kind[i])) continue;
@@ -69,4 +69,38 @@ TEST(Shifting, WallParticlesPushTheFirstRowOffTheWall)
   const ShiftResult r = MeasureInitialShift("-shift_mirror 0");
   EXPECT_LT(r.maxInterior, 1e-12);
   EXPECT_GT(r.minOutward, 0.1) << "wall particles at dx/2 repel the first fluid row";
+}
+
+// -shift_speed local scales each particle's shift by its own speed instead of U_max: with
+// u_i = (x_i, 0) and U_max = 1, every shift is the U_max shift times x_i. The wall particles act
+// directly (-shift_mirror 0) so that the first row has a shift to compare.
+TEST(Shifting, LocalSpeedScalesTheShiftByTheParticleSpeed)
+{
+  ASSERT_EQ(PetscOptionsClear(nullptr), 0);
+  ASSERT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -h_factor 1.1 -shift_coeff 0.1 -shift_cap 1 -shift_mirror 0"), 0);
+  test::CavityCloud c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD), 0);
+  Shifting<2> byMax, byLocal;
+  ASSERT_EQ(byMax.setFromOptions(PETSC_COMM_WORLD), 0);
+  ASSERT_EQ(PetscOptionsInsertString(nullptr, "-shift_speed local"), 0);
+  ASSERT_EQ(byLocal.setFromOptions(PETSC_COMM_WORLD), 0);
+  EXPECT_FALSE(byMax.usesLocalSpeed());
+  EXPECT_TRUE(byLocal.usesLocalSpeed());
+  const ParticleSet<2> &ps = c.ps;
+  std::vector<double>   u(2 * ps.numTotal(), 0.0), drMax, drLocal;
+  for (PetscInt i = 0; i < ps.numTotal(); ++i) u[2 * i] = ps.x[i][0];
+  const double dt = 0.01;
+  byMax.compute(ps, c.st, nullptr, 1.0, dt, c.scene.fluidRegion(), 0.0, drMax);
+  byLocal.compute(ps, c.st, u.data(), 1.0, dt, c.scene.fluidRegion(), 0.0, drLocal);
+  double worst = 0, largest = 0;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i)
+    for (int d = 0; d < 2; ++d) {
+      worst   = std::max(worst, std::abs(drLocal[2 * i + d] - ps.x[i][0] * drMax[2 * i + d]));
+      largest = std::max(largest, std::abs(drMax[2 * i + d]));
+    }
+  double gWorst, gLargest;
+  MPI_Allreduce(&worst, &gWorst, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&largest, &gLargest, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  EXPECT_GT(gLargest, 1e-5) << "the first row must be shifted for the comparison to mean anything";
+  EXPECT_LT(gWorst, 1e-14 * gLargest + 1e-18);
 }

@@ -1,6 +1,8 @@
 // Particle shifting of Xu, Stansby & Laurence (2009), the paper's ref. [18]:
-// dr_i = C U_max dt sum_j (rbar_i / r_ij)^2 n_ij, capped, with a first-order Taylor correction
-// of the shifted particles' fields. Only fluid particles move. Walls act through mirror images of the
+// dr_i = C U dt sum_j (rbar_i / r_ij)^2 n_ij, capped, with a Taylor correction of the shifted
+// particles' fields. U is the largest speed (Xu's choice) or, with -shift_speed local, the
+// particle's own speed, as in the Fickian shifting of Skillen et al. (2013), so that slow regions
+// (vortex core, corner eddies), where the flow disorders the particles slowly, are shifted less. Only fluid particles move. Walls act through mirror images of the
 // fluid particles across the faces of the fluid box (every face is taken to be a wall, as in the
 // cavity; a scene with open or periodic faces needs its own images), or, with -shift_mirror 0,
 // through the wall and dummy particles themselves.
@@ -16,15 +18,18 @@ public:
   bool           enabled() const { return coeff_ > 0; }
   bool           needsQuadraticFit() const { return enabled() && correction_ == 2; }
   // dr (Dim per owned particle) for the current positions; fluid particles are kept at least
-  // `margin` inside `fluid` (no shift through a wall).
-  void compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
+  // `margin` inside `fluid` (no shift through a wall). u (Dim per particle) gives the local speeds
+  // that -shift_speed local uses; it may be null otherwise.
+  void compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const double *u, PetscReal umax, PetscReal dt, const Box<Dim> &fluid, PetscReal margin,
                std::vector<double> &dr) const;
+  bool usesLocalSpeed() const { return localSpeed_; }
   // Moves the fluid particles by dr and corrects the listed fields by grad(phi) . dr. Ghost values
   // of the fields must be current.
   PetscErrorCode apply(ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, const std::vector<int> &fields, const std::vector<double> &dr) const;
 
 private:
   void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
+  PetscBool localSpeed_ = PETSC_FALSE; // Xu's U_max by default (the paper's ref. [18])
   PetscBool mirror_ = PETSC_TRUE; // wall particles at dx/2 would push the first fluid row off the wall (docs/walls.md)
   PetscInt  correction_ = 2; // first order makes the result depend strongly on C (docs/cavity_results.md)
   PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
