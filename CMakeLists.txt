@@ -20,6 +20,7 @@ add_library(gfdmix_core
   src/gfd/kernel.cpp
   src/gfd/stencil.cpp
   src/gfd/operators.cpp
+  src/gfd/polynomial_refit.cpp
   src/io/snapshot_writer.cpp
   src/io/snapshot_reader.cpp
   src/io/xdmf_series.cpp

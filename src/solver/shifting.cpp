@@ -2,6 +2,7 @@
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/core/options.hpp>
 #include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/gfd/polynomial_refit.hpp>
 #include <gfdmix/solver/shifting.hpp>
 
 namespace gfdmix {
@@ -13,7 +14,8 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   PetscOptionsBegin(comm, "shift_", "Particle shifting (Xu et al. 2009)", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-coeff", "Shifting coefficient C (0 disables shifting)", &coeff_, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   PetscCall(PetscOptionsBool("-mirror", "Walls act on the shift through mirror images of the fluid particles (not through wall and dummy particles)", "gfdmix", mirror_, &mirror_, nullptr));
-  PetscCall(GfdOptionsRangeInt("-correction", "Order of the Taylor correction of shifted fields: 1 (gradient) or 2 (quadratic least-squares fit)", &correction_, 1, 2, nullptr));
+  PetscCall(GfdOptionsRangeInt("-correction", "Order of the Taylor correction of shifted fields: 1 (gradient), 2 (quadratic least-squares fit) or 3 (cubic fit at the current positions)", &correction_, 1, 3, nullptr));
+  PetscCall(PetscOptionsBool("-refit", "Fit the quadratic of -shift_correction 2 at the particles' current positions instead of taking the fit of the last stencil build", "gfdmix", refit_, &refit_, nullptr));
   const char *speeds[] = {"max", "local"};
   PetscInt    speed    = localSpeed_ ? 1 : 0;
   PetscCall(PetscOptionsEList("-speed", "Speed U in the shift C U dt: the largest speed in the domain (Xu et al. 2009) or the particle's own speed (Skillen et al. 2013)", "gfdmix", speeds, 2, speeds[speed], &speed, nullptr));
@@ -102,9 +104,10 @@ PetscErrorCode Shifting<Dim>::apply(ParticleSet<Dim> &ps, const GfdOperators<Dim
   auto          &grad = work_.grad, &f = work_.f, &shifted = work_.shifted;
   for (int fi : fields) {
     const int nc = ps.field(fi).ncomp;
-    if (correction_ == 2) {
+    if (correction_ >= 2) {
       shifted.resize(static_cast<size_t>(n) * nc);
-      op.quadraticShift(ps.data(fi), nc, dr.data(), shifted.data());
+      if (correction_ == 3 || refit_) PetscCall(RefitShift(ps, *op.stencils().nl, op.stencils().h, static_cast<int>(correction_), ps.data(fi), nc, dr.data(), shifted.data()));
+      else op.quadraticShift(ps.data(fi), nc, dr.data(), shifted.data());
       for (PetscInt i = 0; i < n; ++i)
         if (isFluid(ps.kind[i]))
           for (int c = 0; c < nc; ++c) ps.data(fi)[i * nc + c] = shifted[i * nc + c];

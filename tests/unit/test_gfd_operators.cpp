@@ -2,6 +2,7 @@
 // 2D and 3D, measured convergence order, 1-rank vs distributed agreement, singular stencils.
 #include "test_clouds.hpp"
 #include <gfdmix/gfd/operators.hpp>
+#include <gfdmix/gfd/polynomial_refit.hpp>
 #include <gtest/gtest.h>
 
 using namespace gfdmix;
@@ -119,7 +120,77 @@ void CheckSecondOrderFit()
   }
 }
 
+// The shift refit at the current positions reproduces every cubic (degree 3; away from the cloud's
+// corners, where it may fall back to the quadratic) and, at degree 2, the stored quadratic fit's
+// shifted value (same positions, same weights), edge particles included.
+template <int Dim>
+void CheckRefit()
+{
+  Cloud<Dim> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, Dim == 2 ? 20 : 8, 0.2, 2), 0);
+  GfdOperators<Dim> op(c.ps, c.st);
+  auto cubic = [](const Point<Dim> &x) {
+    double v = 0.3;
+    for (int d = 0; d < Dim; ++d) v += (0.5 - 0.4 * d) * x[d] + 0.7 * x[d] * x[(d + 1) % Dim] * (1 + d) - 0.9 * x[d] * x[d] * x[(d + 1) % Dim] + 0.6 * std::pow(x[d], 3);
+    return v;
+  };
+  const auto          v = c.scalar(cubic);
+  const PetscInt      n = c.ps.numOwned();
+  std::vector<double> dr(n * Dim), byCubic(n), byQuad(n), stored(n);
+  for (PetscInt i = 0; i < n; ++i)
+    for (int d = 0; d < Dim; ++d) dr[i * Dim + d] = 0.15 * c.h * std::sin(3.0 * c.ps.gid[i] + d);
+  ASSERT_EQ(RefitShift(c.ps, c.nl, c.h, 3, v.data(), 1, dr.data(), byCubic.data()), 0);
+  ASSERT_EQ(RefitShift(c.ps, c.nl, c.h, 2, v.data(), 1, dr.data(), byQuad.data()), 0);
+  op.quadraticShift(v.data(), 1, dr.data(), stored.data());
+  for (PetscInt i = 0; i < n; ++i) {
+    Point<Dim> x1 = c.ps.x[i];
+    for (int d = 0; d < Dim; ++d) x1[d] += dr[i * Dim + d];
+    if (c.depth(i) > c.h) ASSERT_NEAR(byCubic[i], cubic(x1), 1e-10) << "cubic refit, particle " << c.ps.gid[i];
+    ASSERT_NEAR(byQuad[i], stored[i], 1e-11) << "quadratic refit against the stored fit, particle " << c.ps.gid[i];
+  }
+}
+
 } // namespace
+
+TEST(GfdOperators, RefitExactForCubics2D) { CheckRefit<2>(); }
+TEST(GfdOperators, RefitExactForCubics3D) { CheckRefit<3>(); }
+
+// Rms error of the shifted value of sin(pi x) cos(pi y) at s = 0.15 h on a jittered cloud as h
+// halves: O(h^3) for the quadratic fit, O(h^4) for the cubic one. (The maximum over the cloud picks
+// the worst jitter pattern among ever more particles, which hides the order.)
+TEST(GfdOperators, RefitConvergenceOrder)
+{
+  const double        pi = M_PI;
+  std::vector<double> e2, e3;
+  for (int n : {20, 40, 80}) {
+    Cloud<2> c;
+    ASSERT_EQ(c.build(PETSC_COMM_WORLD, n, 0.2), 0);
+    auto                f  = [&](const Point<2> &x) { return std::sin(pi * x[0]) * std::cos(pi * x[1]); };
+    const auto          v  = c.scalar(f);
+    const PetscInt      no = c.ps.numOwned();
+    std::vector<double> dr(2 * no), q(no), k(no);
+    for (PetscInt i = 0; i < no; ++i)
+      for (int d = 0; d < 2; ++d) dr[2 * i + d] = 0.15 * c.h * std::sin(3.0 * c.ps.gid[i] + d);
+    ASSERT_EQ(RefitShift(c.ps, c.nl, c.h, 2, v.data(), 1, dr.data(), q.data()), 0);
+    ASSERT_EQ(RefitShift(c.ps, c.nl, c.h, 3, v.data(), 1, dr.data(), k.data()), 0);
+    double sum[3] = {0, 0, 0}, glob[3];
+    for (PetscInt i = 0; i < no; ++i) {
+      if (c.depth(i) < 0.2) continue;
+      const Point<2> x1(c.ps.x[i][0] + dr[2 * i], c.ps.x[i][1] + dr[2 * i + 1]);
+      sum[0] += std::pow(q[i] - f(x1), 2);
+      sum[1] += std::pow(k[i] - f(x1), 2);
+      sum[2] += 1;
+    }
+    MPI_Allreduce(sum, glob, 3, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    e2.push_back(std::sqrt(glob[0] / glob[2]));
+    e3.push_back(std::sqrt(glob[1] / glob[2]));
+  }
+  const double o2 = std::log2(e2[1] / e2[2]), o3 = std::log2(e3[1] / e3[2]);
+  PetscPrintf(PETSC_COMM_WORLD, "shift refit rms error: quadratic %.3e %.3e %.3e (order %.2f), cubic %.3e %.3e %.3e (order %.2f)\n", e2[0], e2[1], e2[2], o2, e3[0],
+              e3[1], e3[2], o3);
+  EXPECT_GT(o2, 2.8);
+  EXPECT_GT(o3, 3.8);
+}
 
 TEST(GfdOperators, SecondOrderFitExactForQuadratics2D) { CheckSecondOrderFit<2>(); }
 TEST(GfdOperators, SecondOrderFitExactForQuadratics3D) { CheckSecondOrderFit<3>(); }

@@ -10,6 +10,7 @@ template <int Dim>
 class GfdOperators {
 public:
   GfdOperators(const ParticleSet<Dim> &ps, const Stencils<Dim> &st) : ps_(ps), st_(st) {}
+  const Stencils<Dim> &stencils() const { return st_; }
 
   // grad f (eq. 9): out has Dim entries per owned particle.
   void gradient(const double *f, double *out) const;

@@ -16,7 +16,7 @@ class Shifting {
 public:
   PetscErrorCode setFromOptions(MPI_Comm comm);
   bool           enabled() const { return coeff_ > 0; }
-  bool           needsQuadraticFit() const { return enabled() && correction_ == 2; }
+  bool           needsQuadraticFit() const { return enabled() && correction_ == 2 && !refit_; }
   // dr (Dim per owned particle) for the current positions; fluid particles are kept at least
   // `margin` inside `fluid` (no shift through a wall). u (Dim per particle) gives the local speeds
   // that -shift_speed local uses; it may be null otherwise.
@@ -30,6 +30,7 @@ public:
 private:
   void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
   PetscBool localSpeed_ = PETSC_FALSE; // Xu's U_max by default (the paper's ref. [18])
+  PetscBool refit_ = PETSC_FALSE;
   PetscBool mirror_ = PETSC_TRUE; // wall particles at dx/2 would push the first fluid row off the wall (docs/walls.md)
   PetscInt  correction_ = 2; // first order makes the result depend strongly on C (docs/cavity_results.md)
   PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)

@@ -1,0 +1,106 @@
+// Weighted least-squares polynomial refit for shifted particles.
+#include <gfdmix/gfd/kernel.hpp>
+#include <gfdmix/gfd/polynomial_refit.hpp>
+#include <Eigen/Dense>
+
+namespace gfdmix {
+
+namespace {
+
+// Exponents of the monomials of total degree 1..degree in Dim variables, lowest degree first.
+template <int Dim>
+std::vector<std::array<int, Dim>> Monomials(int degree)
+{
+  std::vector<std::array<int, Dim>> all;
+  std::array<int, Dim>              e{};
+  // Every exponent vector with entries 0..degree, kept if its total degree is 1..degree.
+  const int                         base = degree + 1;
+  int                               count = 1;
+  for (int d = 0; d < Dim; ++d) count *= base;
+  for (int c = 0; c < count; ++c) {
+    int rest = c, total = 0;
+    for (int d = 0; d < Dim; ++d) {
+      e[d] = rest % base;
+      rest /= base;
+      total += e[d];
+    }
+    if (total >= 1 && total <= degree) all.push_back(e);
+  }
+  std::stable_sort(all.begin(), all.end(), [](const auto &a, const auto &b) {
+    int ta = 0, tb = 0;
+    for (int d = 0; d < Dim; ++d) ta += a[d], tb += b[d];
+    return ta < tb;
+  });
+  return all;
+}
+
+template <int Dim>
+void Evaluate(const std::vector<std::array<int, Dim>> &mono, const Point<Dim> &s, Eigen::VectorXd &P)
+{
+  P.resize(mono.size());
+  for (size_t m = 0; m < mono.size(); ++m) {
+    double v = 1;
+    for (int d = 0; d < Dim; ++d)
+      for (int p = 0; p < mono[m][d]; ++p) v *= s[d];
+    P[m] = v;
+  }
+}
+
+// Fits f_j - f_i over i's neighbours with the monomials `mono`; false if they do not determine it.
+template <int Dim>
+bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const std::vector<std::array<int, Dim>> &mono, const double *f, int ncomp,
+         Eigen::MatrixXd &a, double *pivot)
+{
+  const int       nb = static_cast<int>(mono.size());
+  Eigen::MatrixXd M  = Eigen::MatrixXd::Zero(nb, nb), rhs = Eigen::MatrixXd::Zero(nb, ncomp);
+  Eigen::VectorXd P(nb);
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+    const PetscInt   j = nl.index[k];
+    const Point<Dim> r = (ps.x[j] - ps.x[i]) / h;
+    const double     w = QuinticKernel(r.norm());
+    if (w <= 0) continue;
+    Evaluate<Dim>(mono, r, P);
+    M.noalias() += w * P * P.transpose();
+    for (int c = 0; c < ncomp; ++c) rhs.col(c) += w * (f[j * ncomp + c] - f[i * ncomp + c]) * P;
+  }
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+  const auto                   D = ldlt.vectorD();
+  *pivot                         = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
+  if (ldlt.info() != Eigen::Success || !(*pivot > 1e-12)) return false;
+  a = ldlt.solve(rhs);
+  return true;
+}
+
+} // namespace
+
+template <int Dim>
+PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, int degree, const double *f, int ncomp, const double *dr,
+                          double *out)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(degree == 2 || degree == 3, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit degree %d: accepted 2 or 3", degree);
+  const auto      high = Monomials<Dim>(degree), quad = Monomials<Dim>(2);
+  Eigen::MatrixXd a;
+  Eigen::VectorXd P;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
+    Point<Dim> s;
+    for (int d = 0; d < Dim; ++d) s[d] = dr[i * Dim + d] / h;
+    if (!isFluid(ps.kind[i]) || s.squaredNorm() == 0) continue;
+    double      pivot;
+    const auto *mono = &high;
+    // The corner of a free cloud can hold fewer neighbours than a cubic has terms: quadratic there.
+    bool ok = Fit<Dim>(ps, nl, h, i, high, f, ncomp, a, &pivot);
+    if (!ok && degree > 2) ok = Fit<Dim>(ps, nl, h, i, *(mono = &quad), f, ncomp, a, &pivot);
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT, "Singular shift refit (-shift_correction) at particle gid %" PetscInt_FMT " with %" PetscInt_FMT " neighbours: relative pivot %g",
+               ps.gid[i], nl.rowSize(i), pivot);
+    Evaluate<Dim>(*mono, s, P);
+    for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] += P.dot(a.col(c));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template PetscErrorCode RefitShift<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
+template PetscErrorCode RefitShift<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
+
+} // namespace gfdmix
