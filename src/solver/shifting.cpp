@@ -5,6 +5,8 @@
 #include <gfdmix/gfd/polynomial_refit.hpp>
 #include <gfdmix/solver/shifting.hpp>
 
+#include <algorithm>
+
 namespace gfdmix {
 
 template <int Dim>
@@ -15,6 +17,7 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-coeff", "Shifting coefficient C (0 disables shifting)", &coeff_, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   PetscCall(PetscOptionsBool("-mirror", "Walls act on the shift through mirror images of the fluid particles (not through wall and dummy particles)", "gfdmix", mirror_, &mirror_, nullptr));
   PetscCall(GfdOptionsRangeInt("-correction", "Order of the Taylor correction of shifted fields: 1 (gradient), 2 (quadratic least-squares fit) or 3 (cubic fit at the current positions)", &correction_, 1, 3, nullptr));
+  PetscCall(PetscOptionsBool("-limit", "Clip the shifted value of the fit (-shift_correction 2, 3) to the range of the particle and its neighbours within 1.5 h", "gfdmix", limit_, &limit_, nullptr));
   PetscCall(PetscOptionsBool("-refit", "Fit the quadratic of -shift_correction 2 at the particles' current positions instead of taking the fit of the last stencil build", "gfdmix", refit_, &refit_, nullptr));
   const char *speeds[] = {"max", "local"};
   PetscInt    speed    = localSpeed_ ? 1 : 0;
@@ -93,6 +96,28 @@ void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st,
   }
 }
 
+// The shifted value of a fit can lie outside the values it was fitted to (the fit's weights are not
+// all positive: tests/unit/test_shift_amplification.cpp); clipping to the range of the particle and
+// its nearest neighbours (within 1.5 h) keeps the correction from creating new extrema.
+template <int Dim>
+void Shifting<Dim>::clipToNeighbours(const ParticleSet<Dim> &ps, const NeighborList &nl, double h, const double *f, int nc, double *shifted) const
+{
+  const double reach2 = 2.25 * h * h;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    for (int c = 0; c < nc; ++c) {
+      double lo = f[i * nc + c], hi = lo;
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+        const PetscInt j = nl.index[k];
+        if ((ps.x[j] - ps.x[i]).squaredNorm() > reach2) continue;
+        lo = std::min(lo, f[j * nc + c]);
+        hi = std::max(hi, f[j * nc + c]);
+      }
+      shifted[i * nc + c] = std::clamp(shifted[i * nc + c], lo, hi);
+    }
+  }
+}
+
 template <int Dim>
 PetscErrorCode Shifting<Dim>::apply(ParticleSet<Dim> &ps, const GfdOperators<Dim> &op, const std::vector<int> &fields, const std::vector<double> &dr) const
 {
@@ -108,6 +133,7 @@ PetscErrorCode Shifting<Dim>::apply(ParticleSet<Dim> &ps, const GfdOperators<Dim
       shifted.resize(static_cast<size_t>(n) * nc);
       if (correction_ == 3 || refit_) PetscCall(RefitShift(ps, *op.stencils().nl, op.stencils().h, static_cast<int>(correction_), ps.data(fi), nc, dr.data(), shifted.data()));
       else op.quadraticShift(ps.data(fi), nc, dr.data(), shifted.data());
+      if (limit_) clipToNeighbours(ps, *op.stencils().nl, op.stencils().h, ps.data(fi), nc, shifted.data());
       for (PetscInt i = 0; i < n; ++i)
         if (isFluid(ps.kind[i]))
           for (int c = 0; c < nc; ++c) ps.data(fi)[i * nc + c] = shifted[i * nc + c];

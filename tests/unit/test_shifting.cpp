@@ -104,3 +104,78 @@ TEST(Shifting, LocalSpeedScalesTheShiftByTheParticleSpeed)
   EXPECT_GT(gLargest, 1e-5) << "the first row must be shifted for the comparison to mean anything";
   EXPECT_LT(gWorst, 1e-14 * gLargest + 1e-18);
 }
+
+namespace {
+
+// Shifts the cavity layout by 0.1 h in per-particle directions with the given velocity field and
+// options; returns the shifted velocities of the owned fluid particles and, in range, for each of
+// them the [min, max] of the unshifted values within 1.5 h (the particle's own included).
+template <class F>
+std::vector<double> ShiftVelocity(const char *variant, F field, std::vector<std::array<double, 4>> *range = nullptr)
+{
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -shift_coeff 0.1 -shift_refit"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, variant), 0);
+  test::CavityCloud c;
+  Shifting<2>       shift;
+  EXPECT_EQ(c.build(PETSC_COMM_WORLD), 0);
+  EXPECT_EQ(shift.setFromOptions(PETSC_COMM_WORLD), 0);
+  ParticleSet<2> &ps  = c.ps;
+  const int       vel = ps.fieldIndex("velocity");
+  const double    h   = c.scene.smoothingLength();
+  for (PetscInt i = 0; i < ps.numTotal(); ++i) {
+    const Point<2> u = field(ps.x[i], ps.gid[i]);
+    for (int d = 0; d < 2; ++d) ps.data(vel)[2 * i + d] = u[d];
+  }
+  std::vector<double> dr(2 * ps.numOwned(), 0.0), out;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    const double a = 2 * M_PI * test::Hash01(ps.gid[i], 3);
+    dr[2 * i]      = 0.1 * h * std::cos(a);
+    dr[2 * i + 1]  = 0.1 * h * std::sin(a);
+    if (!range) continue;
+    std::array<double, 4> r{1e300, -1e300, 1e300, -1e300};
+    for (PetscInt j = 0; j < ps.numTotal(); ++j)
+      if ((ps.x[j] - ps.x[i]).norm() <= 1.5 * h)
+        for (int d = 0; d < 2; ++d) r[2 * d] = std::min(r[2 * d], ps.data(vel)[2 * j + d]), r[2 * d + 1] = std::max(r[2 * d + 1], ps.data(vel)[2 * j + d]);
+    range->push_back(r);
+  }
+  GfdOperators<2> op(ps, c.st);
+  EXPECT_EQ(shift.apply(ps, op, {vel}, dr), 0);
+  for (PetscInt i = 0; i < ps.numOwned(); ++i)
+    if (isFluid(ps.kind[i])) out.insert(out.end(), {ps.data(vel)[2 * i], ps.data(vel)[2 * i + 1]});
+  return out;
+}
+
+} // namespace
+
+// -shift_limit clips the fit's shifted value to the range of the nearest values: a linear field,
+// whose shifted values lie inside that range, is left exactly as without the limit; a wave of four
+// spacings gets new extrema without it and none with it.
+TEST(Shifting, LimitKeepsLinearFieldsAndRemovesNewExtrema)
+{
+  auto linear = [](const Point<2> &x, PetscInt) { return Point<2>(0.3 * x[0] + 0.1 * x[1], -0.2 * x[0] + 0.05); };
+  const auto free = ShiftVelocity("", linear), limited = ShiftVelocity("-shift_limit", linear);
+  ASSERT_EQ(free.size(), limited.size());
+  double diff = 0;
+  for (size_t k = 0; k < free.size(); ++k) diff = std::max(diff, std::abs(free[k] - limited[k]));
+  EXPECT_LT(diff, 1e-14);
+
+  // Waves four spacings long, whose crests lie between particles: a shift towards a crest reads a
+  // value above every particle value near it.
+  const double h     = 0.05;
+  auto         noisy = [&](const Point<2> &x, PetscInt) { return Point<2>(std::sin(M_PI * x[0] / (2 * h) + 0.3), std::cos(M_PI * x[1] / (2 * h) + 0.7)); };
+  std::vector<std::array<double, 4>> range;
+  const auto                         noisyFree = ShiftVelocity("", noisy, &range), noisyLimited = ShiftVelocity("-shift_limit", noisy);
+  long                               outside[2] = {0, 0}, global[2];
+  for (size_t i = 0; i < range.size(); ++i)
+    for (int d = 0; d < 2; ++d) {
+      const double lo = range[i][2 * d] - 1e-14, hi = range[i][2 * d + 1] + 1e-14;
+      outside[0] += noisyFree[2 * i + d] < lo || noisyFree[2 * i + d] > hi;
+      outside[1] += noisyLimited[2 * i + d] < lo || noisyLimited[2 * i + d] > hi;
+    }
+  MPI_Allreduce(outside, global, 2, MPI_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "short wave: %ld shifted values outside their neighbours' range without the limit, %ld with it\n", global[0], global[1]);
+  EXPECT_GT(global[0], 0) << "the fit must create new extrema for the test to mean anything";
+  EXPECT_EQ(global[1], 0);
+}

@@ -30,7 +30,8 @@ public:
 private:
   void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
   PetscBool localSpeed_ = PETSC_FALSE; // Xu's U_max by default (the paper's ref. [18])
-  PetscBool refit_ = PETSC_FALSE;
+  void clipToNeighbours(const ParticleSet<Dim> &ps, const NeighborList &nl, double h, const double *f, int nc, double *shifted) const;
+  PetscBool refit_ = PETSC_FALSE, limit_ = PETSC_FALSE;
   PetscBool mirror_ = PETSC_TRUE; // wall particles at dx/2 would push the first fluid row off the wall (docs/walls.md)
   PetscInt  correction_ = 2; // first order makes the result depend strongly on C (docs/cavity_results.md)
   PetscReal coeff_ = 0.1, cap_ = 0.2; // 0.1: with 0.04 particles reach the lid at Re = 1000 (docs/walls.md)
