@@ -18,7 +18,8 @@ set(GFDMIX_BAD_INPUTS
   "unknown_scene|-scene nowhere|-scene nowhere is not a known scene"
   "bad_cfl|-cfl 2|Option -cfl = 2"
   "missing_options_file|-options_file /nonexistent/case.opts|nonexistent/case.opts"
-  "unwritable_output|-output_dir /proc/gfdmix_out|/proc/gfdmix_out")
+  "unwritable_output|-output_dir /proc/gfdmix_out|/proc/gfdmix_out"
+  "limit_without_fit|-shift_correction 1 -shift_limit|need -shift_correction 2 or 3, not 1")
 foreach(entry ${GFDMIX_BAD_INPUTS})
   string(REPLACE "|" ";" parts "${entry}")
   list(GET parts 0 name)

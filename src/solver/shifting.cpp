@@ -25,6 +25,8 @@ PetscErrorCode Shifting<Dim>::setFromOptions(MPI_Comm comm)
   localSpeed_ = speed == 1 ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(GfdOptionsRangeReal("-cap", "Largest shift per step in units of h", &cap_, 0, Bound::Open, 1, Bound::Closed, nullptr));
   PetscOptionsEnd();
+  PetscCheck(correction_ > 1 || (!limit_ && !refit_), comm, PETSC_ERR_ARG_INCOMP, "-shift_limit and -shift_refit act on a fitted correction: they need -shift_correction 2 or 3, not %" PetscInt_FMT,
+             correction_);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
