@@ -1,11 +1,13 @@
 // Particle shifting of Xu, Stansby & Laurence (2009), the paper's ref. [18]:
 // dr_i = C U dt sum_j (rbar_i / r_ij)^2 n_ij, capped, with a Taylor correction of the shifted
 // particles' fields. U is the largest speed (Xu's choice) or, with -shift_speed local, the
-// particle's own speed, as in the Fickian shifting of Skillen et al. (2013), so that slow regions
-// (vortex core, corner eddies), where the flow disorders the particles slowly, are shifted less. Only fluid particles move. Walls act through mirror images of the
-// fluid particles across the faces of the fluid box (every face is taken to be a wall, as in the
-// cavity; a scene with open or periodic faces needs its own images), or, with -shift_mirror 0,
-// through the wall and dummy particles themselves.
+// particle's own speed (the scaling of Skillen et al. 2013). The correction is the gradient, the
+// stored quadratic fit, or a quadratic/cubic refit at the current positions, optionally clipped to
+// the neighbours' range (-shift_limit: the fits are not contractions,
+// tests/unit/test_shift_amplification.cpp). Only fluid particles move. Walls act through mirror
+// images of the fluid particles across the faces of the fluid box (every face is taken to be a
+// wall, as in the cavity; a scene with open or periodic faces needs its own images), or, with
+// -shift_mirror 0, through the wall and dummy particles themselves.
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 
