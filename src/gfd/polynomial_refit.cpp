@@ -7,6 +7,13 @@ namespace gfdmix {
 
 namespace {
 
+// Fixed-capacity Eigen types (a cubic in 3D has 19 terms; fields have at most 3 components), so the
+// per-particle fit in the time loop does not touch the heap.
+constexpr int kMaxTerms = 19, kMaxComp = 3;
+using Basis  = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTerms, 1>;
+using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTerms, kMaxTerms>;
+using Coeffs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTerms, kMaxComp>;
+
 // Exponents of the monomials of total degree 1..degree in Dim variables, lowest degree first.
 template <int Dim>
 std::vector<std::array<int, Dim>> Monomials(int degree)
@@ -35,7 +42,7 @@ std::vector<std::array<int, Dim>> Monomials(int degree)
 }
 
 template <int Dim>
-void Evaluate(const std::vector<std::array<int, Dim>> &mono, const Point<Dim> &s, Eigen::VectorXd &P)
+void Evaluate(const std::vector<std::array<int, Dim>> &mono, const Point<Dim> &s, Basis &P)
 {
   P.resize(mono.size());
   for (size_t m = 0; m < mono.size(); ++m) {
@@ -49,11 +56,12 @@ void Evaluate(const std::vector<std::array<int, Dim>> &mono, const Point<Dim> &s
 // Fits f_j - f_i over i's neighbours with the monomials `mono`; false if they do not determine it.
 template <int Dim>
 bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const std::vector<std::array<int, Dim>> &mono, const double *f, int ncomp,
-         Eigen::MatrixXd &a, double *pivot)
+         Coeffs &a, double *pivot)
 {
-  const int       nb = static_cast<int>(mono.size());
-  Eigen::MatrixXd M  = Eigen::MatrixXd::Zero(nb, nb), rhs = Eigen::MatrixXd::Zero(nb, ncomp);
-  Eigen::VectorXd P(nb);
+  const int nb = static_cast<int>(mono.size());
+  Normal    M  = Normal::Zero(nb, nb);
+  Coeffs    rhs = Coeffs::Zero(nb, ncomp);
+  Basis     P(nb);
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt   j = nl.index[k];
     const Point<Dim> r = (ps.x[j] - ps.x[i]) / h;
@@ -63,7 +71,7 @@ bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscI
     M.noalias() += w * P * P.transpose();
     for (int c = 0; c < ncomp; ++c) rhs.col(c) += w * (f[j * ncomp + c] - f[i * ncomp + c]) * P;
   }
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+  Eigen::LDLT<Normal> ldlt(M);
   const auto                   D = ldlt.vectorD();
   *pivot                         = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
   if (ldlt.info() != Eigen::Success || !(*pivot > 1e-12)) return false;
@@ -79,9 +87,10 @@ PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, Pe
 {
   PetscFunctionBeginUser;
   PetscCheck(degree == 2 || degree == 3, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit degree %d: accepted 2 or 3", degree);
-  const auto      high = Monomials<Dim>(degree), quad = Monomials<Dim>(2);
-  Eigen::MatrixXd a;
-  Eigen::VectorXd P;
+  PetscCheck(ncomp <= kMaxComp, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit of a %d-component field: at most %d", ncomp, kMaxComp);
+  const auto high = Monomials<Dim>(degree), quad = Monomials<Dim>(2);
+  Coeffs     a;
+  Basis      P;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
     Point<Dim> s;

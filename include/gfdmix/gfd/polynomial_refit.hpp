@@ -9,10 +9,10 @@
 
 namespace gfdmix {
 
-// out_i = f_i + sum_m a_m P_m(dr_i / h) for every owned particle with select(kind) true (others:
-// out_i = f_i), where a fits f_j - f_i = sum_m a_m P_m((x_j - x_i)/h) over the neighbours j with
+// out_i = f_i + sum_m a_m P_m(dr_i / h) for every owned fluid particle with a nonzero shift
+// (others: out_i = f_i), where a fits f_j - f_i = sum_m a_m P_m((x_j - x_i)/h) over the neighbours j with
 // quintic-kernel weights, P the monomials of degree 1..degree. f has ncomp components per owned and
-// ghost particle (ghost values current); dr has Dim entries per owned particle. Where the
+// ghost particle (ghost values current), at most 3; dr has Dim entries per owned particle. Where the
 // neighbours do not determine a cubic (the corner of a free cloud) the quadratic is fitted; where
 // they do not determine that either, it is an error naming the particle.
 template <int Dim>

@@ -31,8 +31,8 @@ public:
 
 private:
   void actingOn(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Box<Dim> &fluid, double support, std::vector<Point<Dim>> &r) const;
-  PetscBool localSpeed_ = PETSC_FALSE; // Xu's U_max by default (the paper's ref. [18])
   void clipToNeighbours(const ParticleSet<Dim> &ps, const NeighborList &nl, double h, const double *f, int nc, double *shifted) const;
+  PetscBool localSpeed_ = PETSC_FALSE; // Xu's U_max by default (the paper's ref. [18])
   PetscBool refit_ = PETSC_FALSE, limit_ = PETSC_FALSE;
   PetscBool mirror_ = PETSC_TRUE; // wall particles at dx/2 would push the first fluid row off the wall (docs/walls.md)
   PetscInt  correction_ = 2; // first order makes the result depend strongly on C (docs/cavity_results.md)
