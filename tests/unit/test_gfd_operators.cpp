@@ -145,7 +145,9 @@ void CheckRefit()
   for (PetscInt i = 0; i < n; ++i) {
     Point<Dim> x1 = c.ps.x[i];
     for (int d = 0; d < Dim; ++d) x1[d] += dr[i * Dim + d];
-    if (c.depth(i) > c.h) ASSERT_NEAR(byCubic[i], cubic(x1), 1e-10) << "cubic refit, particle " << c.ps.gid[i];
+    if (c.depth(i) > c.h) {
+      ASSERT_NEAR(byCubic[i], cubic(x1), 1e-10) << "cubic refit, particle " << c.ps.gid[i];
+    }
     ASSERT_NEAR(byQuad[i], stored[i], 1e-11) << "quadratic refit against the stored fit, particle " << c.ps.gid[i];
   }
 }

@@ -16,15 +16,21 @@ struct ShiftResult {
   double maxInterior = 0, maxNearWall = 0, minOutward = 1e300; // |dr|/(C U dt h); outward push
 };
 
-ShiftResult MeasureInitialShift(const char *variant)
+// The cavity's initial layout and a shifting unit, from the base options and a variant's.
+void SetUpShift(const char *base, const char *variant, test::CavityCloud &c, Shifting<2> &shift)
 {
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -h_factor 1.1 -shift_coeff 0.1 -shift_cap 1"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, base), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, variant), 0);
-  test::CavityCloud c;
-  Shifting<2>       shift;
   EXPECT_EQ(c.build(PETSC_COMM_WORLD), 0);
   EXPECT_EQ(shift.setFromOptions(PETSC_COMM_WORLD), 0);
+}
+
+ShiftResult MeasureInitialShift(const char *variant)
+{
+  test::CavityCloud c;
+  Shifting<2>       shift;
+  SetUpShift("-dx 0.05 -h_factor 1.1 -shift_coeff 0.1 -shift_cap 1", variant, c, shift);
   const CavityScene    &scene = c.scene;
   const ParticleSet<2> &ps    = c.ps;
   const double radius = kKernelSupport * scene.smoothingLength(), dt = 0.01, scale = 0.1 * 1.0 * dt;
@@ -113,13 +119,9 @@ namespace {
 template <class F>
 std::vector<double> ShiftVelocity(const char *variant, F field, std::vector<std::array<double, 4>> *range = nullptr)
 {
-  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-dx 0.05 -shift_coeff 0.1 -shift_refit"), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, variant), 0);
   test::CavityCloud c;
   Shifting<2>       shift;
-  EXPECT_EQ(c.build(PETSC_COMM_WORLD), 0);
-  EXPECT_EQ(shift.setFromOptions(PETSC_COMM_WORLD), 0);
+  SetUpShift("-dx 0.05 -shift_coeff 0.1 -shift_refit", variant, c, shift);
   ParticleSet<2> &ps  = c.ps;
   const int       vel = ps.fieldIndex("velocity");
   const double    h   = c.scene.smoothingLength();
