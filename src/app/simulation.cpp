@@ -40,11 +40,18 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     PetscCall(PetscOptionsEList("-projection_gradient", "Gradient of the projection (velocity correction, PPE divergence and wall rows): renormalised (eq. 9) or from the quadratic least-squares fit; the PPE Laplacian stays eq. 13", "gfdmix", grads, 2, grads[grad], &grad, nullptr));
     opt_.projectionFit = grad == 1 ? PETSC_TRUE : PETSC_FALSE;
   }
+  {
+    const char *laps[] = {"paper", "fit"};
+    PetscInt    lap    = opt_.viscousFit ? 1 : 0;
+    PetscCall(PetscOptionsEList("-viscous_laplacian", "Laplacian of the viscous term: the paper's eq. 13 or the quadratic least-squares fit's (exact for quadratics on any cloud); the PPE keeps eq. 13", "gfdmix", laps, 2, laps[lap], &lap, nullptr));
+    opt_.viscousFit = lap == 1 ? PETSC_TRUE : PETSC_FALSE;
+  }
   PetscCall(GfdOptionsRangeReal("-pressure_increment", "Share theta of the previous pressure gradient in the predictor; the PPE then solves for the increment and p = theta p_old + phi (0: the paper's non-incremental projection, 1: incremental)", &opt_.pressureIncrement, 0, Bound::Closed, 1, Bound::Closed, nullptr));
   {
     const char *kinds[] = {"velocity", "increment", "hybrid"};
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
+  PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
   PetscOptionsEnd();
 
@@ -171,8 +178,9 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit));
-  st_.gradientFromFit = st_.gradientFromFit || opt_.projectionFit;
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit));
+  st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
+  st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;
   PetscCall(checkStencils());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -295,16 +303,30 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
     PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
   }
   PetscCall(halo_.refreshReals(phi, 1));
-  PetscCall(PetscLogEventBegin(ev->correction, 0, 0, 0, 0));
-  work_.resize(static_cast<size_t>(n) * Dim);
-  op.gradient(phi, work_.data());
   if (phi_ >= 0) {
     double *p = ps_.data(p_);
     for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];
     PetscCall(halo_.refreshReals(p, 1));
   }
-  double *u = ps_.data(vel_);
   PetscReal amax = 0;
+  PetscCall(correctVelocity(dt, op, phi, &amax));
+  PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
+  for (PetscInt pass = 1; pass < opt_.ppePasses; ++pass) PetscCall(projectAgain(dt, op));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// u = u* - dt grad(phi) on fluid particles, then u on the ghosts; amax: the largest |u - u_old| / dt.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::correctVelocity(PetscReal dt, const GfdOperators<Dim> &op, const double *phi, PetscReal *amax)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogEventBegin(ev->correction, 0, 0, 0, 0));
+  const PetscInt n = ps_.numOwned();
+  work_.resize(static_cast<size_t>(n) * Dim);
+  op.gradient(phi, work_.data());
+  double *u = ps_.data(vel_);
   for (PetscInt i = 0; i < n; ++i) {
     if (!isFluid(ps_.kind[i])) continue;
     Point<Dim> du;
@@ -313,11 +335,35 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
       du[d]             = unew - u[i * Dim + d];
       u[i * Dim + d]    = unew;
     }
-    amax = std::max(amax, du.norm() / dt);
+    *amax = std::max(*amax, du.norm() / dt);
   }
-  PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
   PetscCall(halo_.refreshReals(u, Dim));
   PetscCall(PetscLogEventEnd(ev->correction, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -ppe_passes: the projection applied once more to its own result. Because the PPE Laplacian
+// (eq. 13) is not D G, one pass leaves the divergence dt (L - D G) p; the next pass removes its
+// smooth part with the same matrix. Its increment joins the pressure; the acceleration limit keeps
+// the first pass's value.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Dim> &op)
+{
+  PetscFunctionBeginUser;
+  ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
+  ppeRightHandSide(dt, op);
+  again_.assign(ps_.numTotal(), 0.0);
+  SolveStats stats;
+  PetscCall(ppe_.solve(rhs_.data(), again_.data(), &stats));
+  report_.ppe.iterations += stats.iterations;
+  report_.ppe.fallbacks += stats.fallbacks;
+  fallbacks_ += stats.fallbacks;
+  if (stats.reason < 0) PetscCall(fail(-1, "the repeated PPE solve diverged (-ppe_passes; see -ppe_ksp_converged_reason)"));
+  PetscCall(halo_.refreshReals(again_.data(), 1));
+  double *p = ps_.data(p_);
+  for (PetscInt i = 0; i < ps_.numTotal(); ++i) p[i] += again_[i];
+  PetscReal unused = 0;
+  PetscCall(correctVelocity(dt, op, again_.data(), &unused));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

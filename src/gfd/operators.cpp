@@ -109,7 +109,10 @@ void GfdOperators<Dim>::laplacian(const double *f, int ncomp, double *out) const
   const NeighborList &nl = *st_.nl;
   std::vector<double> c;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
-    laplacianRow(i, nullptr, c);
+    if (st_.laplacianFromFit) {
+      c.resize(nl.rowSize(i));
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) c[k - nl.offset[i]] = FitLaplacian(st_, k);
+    } else laplacianRow(i, nullptr, c);
     for (int m = 0; m < ncomp; ++m) {
       double s = 0;
       for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) s += c[k - nl.offset[i]] * (f[nl.index[k] * ncomp + m] - f[i * ncomp + m]);

@@ -50,6 +50,7 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   st->L.resize(n);
   st->order           = order;
   st->gradientFromFit = order == 2;
+  st->laplacianFromFit = order == 2;
   quadratic = quadratic || order == 2;
   st->fit.resize(quadratic ? nl.index.size() * Stencils<Dim>::kQuadTerms : 0);
   for (PetscInt i = 0; i < n; ++i) {

@@ -18,7 +18,7 @@ struct Cloud {
   Stencils<Dim>      st;
   double             h = 0;
   // n^Dim lattice on the unit cube, h = dx, support 3h, distributed over comm.
-  PetscErrorCode build(MPI_Comm comm, int n, double jitter, int order = 1)
+  PetscErrorCode build(MPI_Comm comm, int n, double jitter, int order = 1, bool quadratic = false)
   {
     int rank, size;
     PetscFunctionBeginUser;
@@ -28,7 +28,7 @@ struct Cloud {
     test::AddLattice(ps, n, jitter, rank, size);
     PetscCall(test::Distribute(comm, ps, kKernelSupport * h, decomp, halo));
     PetscCall(BuildNeighborList(ps, kKernelSupport * h, &nl));
-    PetscCall(BuildStencils(ps, nl, h, &st, order));
+    PetscCall(BuildStencils(ps, nl, h, &st, order, quadratic));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   ~Cloud() { (void)halo.destroy(); }
@@ -220,6 +220,31 @@ TEST(GfdOperators, LaplacianOfXSquaredInInterior)
     else EXPECT_LT(all, 0.5) << "jittered interior";
     PetscPrintf(PETSC_COMM_WORLD, "lap(x^2) interior max |err|, jitter %.1f: %.3e\n", jitter, all);
   }
+}
+
+// -viscous_laplacian fit: the explicit Laplacian comes from the quadratic fit and is exact for x^2 on
+// the jittered cloud, up to the walls, while the PPE rows (laplacianRow) keep eq. 13.
+TEST(GfdOperators, FitLaplacianExactForXSquaredPpeRowsUnchanged)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 30, 0.2, 1, true), 0);
+  c.st.laplacianFromFit = true;
+  GfdOperators<2>     op(c.ps, c.st);
+  const auto          f = c.scalar([](const Point<2> &x) { return x[0] * x[0] - 0.5 * x[0] * x[1]; });
+  std::vector<double> lap(c.ps.numOwned()), ppe(c.ps.numOwned());
+  op.laplacian(f.data(), 1, lap.data());
+  op.weightedLaplacian(f.data(), nullptr, ppe.data());
+  double worstFit = 0, worstPpe = 0;
+  for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+    worstFit = std::max(worstFit, std::abs(lap[i] - 2.0));
+    if (c.depth(i) > 3 * c.h) worstPpe = std::max(worstPpe, std::abs(ppe[i] - 2.0));
+  }
+  double fit = 0, rows = 0;
+  MPI_Allreduce(&worstFit, &fit, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&worstPpe, &rows, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "lap(x^2 - xy/2), jitter 0.2: fit max |err| %.3e (all particles), eq. 13 rows %.3e (interior)\n", fit, rows);
+  EXPECT_LT(fit, 1e-8) << "the fit is exact for quadratics";
+  EXPECT_GT(rows, 1e-3) << "the PPE rows are still eq. 13, which is not";
 }
 
 // Gradient and Laplacian of sin(pi x) cos(pi y) in the interior as the spacing halves.

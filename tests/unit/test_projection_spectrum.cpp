@@ -94,3 +94,15 @@ TEST(ProjectionSpectrum, HybridWallRowsParticlesFromARun) { CheckSet("-ppe_wall_
 TEST(ProjectionSpectrum, HalfPressureIncrementRegularLattice) { CheckSet("-pressure_increment 0.5", 0); }
 TEST(ProjectionSpectrum, HalfPressureIncrementJitteredCloud) { CheckSet("-pressure_increment 0.5 -jitter 0.2", 0); }
 TEST(DISABLED_ProjectionSpectrumIncremental, JitteredCloud) { CheckSet("-pressure_increment 1 -jitter 0.2", 0); }
+// The viscous term from the quadratic fit (-viscous_laplacian fit) changes the step's viscous part
+// only; the step must stay a contraction with the hybrid wall rows on the three sets.
+TEST(ProjectionSpectrum, FitViscousLaplacianRegularLattice) { CheckSet("-viscous_laplacian fit -ppe_wall_rhs hybrid -dummy_normal_curvature", 0); }
+TEST(ProjectionSpectrum, FitViscousLaplacianJitteredCloud) { CheckSet("-viscous_laplacian fit -ppe_wall_rhs hybrid -dummy_normal_curvature -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, FitViscousLaplacianParticlesFromARun) { CheckSet("-viscous_laplacian fit -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
+// A second projection of the corrected velocity (-ppe_passes 2) with the hybrid wall rows: stable on
+// the lattice (rho(S) - 1 = -9.7e-4 at Re = 1000) and on the particles of a run (-9.8e-4), but not on
+// the jittered cloud at Re = 1000: +1.3e-4 (rho(P) - 1 = 7.5e-3 against 3.7e-3 for one pass). The
+// repeated oblique projection grows where eq. 13 and D G differ most. Kept as a measurement.
+TEST(ProjectionSpectrum, TwoPassesRegularLattice) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature", 0); }
+TEST(DISABLED_ProjectionSpectrumTwoPasses, JitteredCloud) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, TwoPassesParticlesFromARun) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }

@@ -20,9 +20,10 @@ struct RunOptions {
   char      outputDir[PETSC_MAX_PATH_LEN] = "output";
   char      restart[PETSC_MAX_PATH_LEN]   = ""; // snapshot file or output folder to continue from
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
-  PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1;
+  PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1, ppePasses = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
   PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
+  PetscBool viscousFit    = PETSC_FALSE; // viscous Laplacian from the quadratic fit (PPE keeps eq. 13)
   PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
   PetscReal pressureIncrement = 0;       // theta: share of the previous pressure gradient in the predictor
 };
@@ -67,6 +68,8 @@ private:
   PetscErrorCode buildStencils();
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
+  PetscErrorCode correctVelocity(PetscReal dt, const GfdOperators<Dim> &op, const double *phi, PetscReal *amax);
+  PetscErrorCode projectAgain(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
   void           markWallJumpRows();
   void           ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op);
@@ -106,7 +109,7 @@ private:
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;

@@ -19,7 +19,9 @@ public:
   // div u: the trace of eq. 9 applied to u; with u = alpha u0 this is eq. 19.
   // With fluidOnly, only fluid neighbours enter the sum (used on wall rows: see docs/walls.md).
   void divergence(const double *u, double *out, bool fluidOnly = false) const;
-  // Laplacian (eqs. 11-13) of an ncomp-component field, component-wise.
+  // Laplacian of an ncomp-component field, component-wise: eqs. 11-13, or the quadratic fit's when
+  // st.laplacianFromFit (exact for every quadratic on any cloud). The PPE rows (laplacianRow) keep
+  // eq. 13 unless the order is 2.
   void laplacian(const double *f, int ncomp, double *out) const;
   // gamma-weighted gradient with harmonic-mean density smoothing (eq. 14).
   void weightedGradient(const double *p, const double *gamma, double *out) const;

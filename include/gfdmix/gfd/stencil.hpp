@@ -23,6 +23,9 @@ struct Stencils {
   // Gradient rows (and so the divergence) from the fit: set for order 2, or by a caller that wants
   // the fit's gradient with the renormalised Laplacian.
   bool                     gradientFromFit = false;
+  // The explicit Laplacian (the viscous term) from the fit: set for order 2, or by a caller that
+  // keeps eq. 13 in the PPE (-viscous_laplacian fit).
+  bool                     laplacianFromFit = false;
   std::vector<PetscReal>   fit;
   bool hasFit() const { return !fit.empty(); }
   bool hasLaplacian(PetscInt i) const { return L[i] == L[i]; }
