@@ -47,6 +47,8 @@ if(GFDMIX_IO_PYTHON)
   set_tests_properties(tool_cavity_study PROPERTIES TIMEOUT 60 LABELS "tools;np1")
   add_test(NAME tool_cavity_mass_balance COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cavity_mass_balance.py)
   set_tests_properties(tool_cavity_mass_balance PROPERTIES TIMEOUT 60 LABELS "tools;np1")
+  add_test(NAME tool_mac_richardson COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_mac_richardson.py)
+  set_tests_properties(tool_mac_richardson PROPERTIES TIMEOUT 60 LABELS "tools;np1")
 endif()
 include(cases.cmake)
 

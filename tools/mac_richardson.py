@@ -35,6 +35,14 @@ def lines_at_points(solver, points):
             "v": mac_cavity.lagrange4(*solver.v_line(), points["v"])}
 
 
+def extrapolate(coarse, fine, points):
+    """(4 m_2N - m_N) / 3 at the points: the limit of a second-order solution, to the next order."""
+    if fine.n != 2 * coarse.n:
+        raise SystemExit(f"the fine MAC solution has N = {fine.n}, expected twice the coarse N = {coarse.n}")
+    mc, mf = lines_at_points(coarse, points), lines_at_points(fine, points)
+    return mc, mf, {k: (4 * mf[k] - mc[k]) / 3 for k in ("u", "v")}
+
+
 def gfdmix_lines(run, re):
     """Sampled centre lines of a run, given as FOLDER or FOLDER:TIME."""
     folder, _, t = run.partition(":")
@@ -68,12 +76,9 @@ def main(argv=None):
     p.add_argument("--points", action="store_true", help="print the signed difference at every point")
     a = p.parse_args(argv)
     coarse, fine = load_mac(a.coarse, a.re, a.lid), load_mac(a.fine, a.re, a.lid)
-    if fine.n != 2 * coarse.n:
-        raise SystemExit(f"{a.fine}: N = {fine.n}, expected twice the coarse N = {coarse.n}")
     ghia = cavity_centerlines.load_references(a.re)["ghia1982"]
     points = {k: np.asarray(ghia[k][0]) for k in ("u", "v")}
-    mc, mf = lines_at_points(coarse, points), lines_at_points(fine, points)
-    ref = {k: (4 * mf[k] - mc[k]) / 3 for k in ("u", "v")}
+    mc, mf, ref = extrapolate(coarse, fine, points)
     print(f"Re = {a.re}, {a.lid} lid; reference (4 m{fine.n} - m{coarse.n}) / 3; max |f - ref| / range(ref)")
     report(f"MAC N = {coarse.n}", mc, ref, points, a.points)
     report(f"MAC N = {fine.n}", mf, ref, points, a.points)
