@@ -295,14 +295,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, nullptr, scene_->pinnedParticle(), rebuilt_, &exact_));
   ppeRightHandSide(dt, op);
   double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
-  PetscCall(ppe_.solve(rhs_.data(), phi, &report_.ppe));
-  fallbacks_ += report_.ppe.fallbacks;
-  if (report_.ppe.reason < 0) {
-    PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
-                          KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
-    PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
-  }
-  PetscCall(halo_.refreshReals(phi, 1));
+  PetscCall(solvePpe(phi, &report_.ppe));
   if (phi_ >= 0) {
     double *p = ps_.data(p_);
     for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];
@@ -312,6 +305,23 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(correctVelocity(dt, op, phi, &amax));
   PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
   for (PetscInt pass = 1; pass < opt_.ppePasses; ++pass) PetscCall(projectAgain(dt, op));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Solves the assembled PPE for rhs_ into x (warm start from x), counts fallbacks, and stops the run
+// with the solver's reason if it diverged; then x on the ghosts.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::solvePpe(double *x, SolveStats *stats)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ppe_.solve(rhs_.data(), x, stats));
+  fallbacks_ += stats->fallbacks;
+  if (stats->reason < 0) {
+    PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
+                          KSPConvergedReasons[stats->reason], stats->iterations, (double)stats->residual));
+    PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
+  }
+  PetscCall(halo_.refreshReals(x, 1));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -354,12 +364,9 @@ PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Di
   ppeRightHandSide(dt, op);
   again_.assign(ps_.numTotal(), 0.0);
   SolveStats stats;
-  PetscCall(ppe_.solve(rhs_.data(), again_.data(), &stats));
+  PetscCall(solvePpe(again_.data(), &stats));
   report_.ppe.iterations += stats.iterations;
   report_.ppe.fallbacks += stats.fallbacks;
-  fallbacks_ += stats.fallbacks;
-  if (stats.reason < 0) PetscCall(fail(-1, "the repeated PPE solve diverged (-ppe_passes; see -ppe_ksp_converged_reason)"));
-  PetscCall(halo_.refreshReals(again_.data(), 1));
   double *p = ps_.data(p_);
   for (PetscInt i = 0; i < ps_.numTotal(); ++i) p[i] += again_[i];
   PetscReal unused = 0;
