@@ -26,7 +26,10 @@ set(GFDMIX_BAD_INPUTS
   "mixture_with_subtraction|-mixture -singular_subtraction|-singular_subtraction is single-phase only"
   "bad_gravity|-gravity 1,2,3|-gravity takes 2 components"
   "gravity_with_pressure_increment|-gravity 0,-9.81 -pressure_increment 0.5|its hydrostatic part belongs to the old positions"
-  "mixture_eulerian|-mixture -eulerian|-eulerian holds the particles fixed but does not advect")
+  "mixture_eulerian|-mixture -eulerian|-eulerian holds the particles fixed but does not advect"
+  "graded_lagrangian|-refine_levels 2|A graded cloud (scene option -refine_levels > 0) needs -eulerian"
+  "refine_radius_off_lattice|-eulerian -refine_levels 1 -refine_radius 0.03|Option -refine_radius = 0.03: must be a positive multiple of -dx 0.05"
+  "too_many_levels|-eulerian -refine_levels 5|Option -refine_levels = 5")
 foreach(entry ${GFDMIX_BAD_INPUTS})
   string(REPLACE "|" ";" parts "${entry}")
   list(GET parts 0 name)

@@ -30,15 +30,29 @@ import xdmf_reader  # noqa: E402
 
 
 def fluid_divergence(snapshot):
-    """Positions, divergence and spacing of the fluid particles (they share the unit cavity)."""
+    """Positions, divergence and spacing of the fluid particles (they share the unit cavity). On a
+    graded cloud (a 'smoothing_length' attribute, -refine_levels) the spacing is the coarsest one,
+    the spacing of a uniform cloud with as many particles per unit area as its coarse level."""
     kind = np.asarray(snapshot.attributes["kind"]).ravel()
     fluid = kind == cavity_centerlines.KINDS_USED[0]
     div = np.asarray(snapshot.attributes["divergence"]).ravel()[fluid]
     x, y = snapshot.position[fluid, 0], snapshot.position[fluid, 1]
-    return x, y, div, math.sqrt(1.0 / fluid.sum())
+    area = cell_areas(snapshot, fluid)
+    return x, y, div, math.sqrt(area.max())
 
 
-def corner_sources(x, y, div, dx, corner):
+def cell_areas(snapshot, fluid):
+    """Area each fluid particle stands for: 1/N on a uniform cloud; on a graded one proportional to
+    h_i^2 (every level has the same h / spacing), so that the cells tile the unit cavity."""
+    if "smoothing_length" not in snapshot.attributes:
+        return np.full(int(fluid.sum()), 1.0 / fluid.sum())
+    h2 = np.asarray(snapshot.attributes["smoothing_length"]).ravel()[fluid] ** 2
+    return h2 / h2.sum()
+
+
+def corner_sources(x, y, div, dx, corner, area=None):
+    """Sum of div(u) dV per corner square; dV = dx^2 unless per-particle areas are given."""
+    dv = np.full_like(x, dx * dx) if area is None else area
     regions = {
         "top-left": (x < corner) & (y > 1 - corner),
         "top-right": (x > 1 - corner) & (y > 1 - corner),
@@ -49,7 +63,7 @@ def corner_sources(x, y, div, dx, corner):
     for mask in regions.values():
         rest &= ~mask
     regions["rest"] = rest
-    return {name: float((div[mask] * dx * dx).sum()) for name, mask in regions.items()}
+    return {name: float((div[mask] * dv[mask]).sum()) for name, mask in regions.items()}
 
 
 LID_BANDS = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0)
@@ -93,7 +107,8 @@ def main(argv=None):
     entry = xdmf_reader.last_entry(entries) if a.time is None else xdmf_reader.entry_at(entries, a.time)
     snapshot = xdmf_reader.load_snapshot(xmf, entry)
     fluid = fluid_divergence(snapshot)
-    sources = corner_sources(*fluid, a.corner)
+    kind = np.asarray(snapshot.attributes["kind"]).ravel()
+    sources = corner_sources(*fluid, a.corner, cell_areas(snapshot, kind == cavity_centerlines.KINDS_USED[0]))
     fluxes, t = centre_fluxes(snapshot, a.re)
     print(f"{a.output_dir} at t = {t:g}")
     print("  sum div(u) dV: " + ", ".join(f"{k} {v:+.5f}" for k, v in sources.items()))

@@ -99,7 +99,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(EnsureOutputDir(comm, opt_.outputDir));
 
   PetscCall(scene_->createParticles(ps_, rank_, size_));
-  PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_));
+  PetscCall(setUpResolution());
+  PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_, hField_ >= 0 ? ps_.data(hField_) : nullptr));
   if (opt_.restart[0]) PetscCall(restart());
   PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));
   PetscCall(decomp_.balance(ps_));
@@ -224,6 +225,34 @@ PetscErrorCode Simulation<Dim>::countParticles(PetscInt counts[3]) const
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// A graded cloud (the scene registered smoothing_length): the smallest h sets the time step. Only
+// fixed particles can keep the grading for now: moving ones would carry fine particles out of the
+// refined region, which needs splitting and merging (not built), and the shifting assumes one
+// spacing. The mixture, which needs moving particles, is refused with -eulerian already.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::setUpResolution()
+{
+  PetscFunctionBeginUser;
+  hField_ = ps_.fieldIndex("smoothing_length");
+  hMin_   = h_;
+  if (hField_ < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCheck(opt_.eulerian, comm_, PETSC_ERR_SUP, "A graded cloud (scene option -refine_levels > 0) needs -eulerian: moving particles would leave the refined region, and splitting and merging them is not built");
+  PetscReal lo = h_;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    const PetscReal hi = ps_.data(hField_)[i];
+    PetscCheck(hi > 0 && hi <= h_ * (1 + 1e-12), PETSC_COMM_SELF, PETSC_ERR_PLIB, "Particle gid %" PetscInt_FMT " has smoothing length %g outside (0, %g]", ps_.gid[i], (double)hi, (double)h_);
+    lo = std::min(lo, hi);
+  }
+  PetscCallMPI(MPI_Allreduce(&lo, &hMin_, 1, MPIU_REAL, MPI_MIN, comm_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+double Simulation<Dim>::volumeAt(PetscInt i) const
+{
+  return std::pow(scene_->spacing() * hAt(i) / h_, Dim);
+}
+
 // Verlet-style lists: migrate, rebuild the halo and the lists only after some particle moved more
 // than half the skin; otherwise refresh ghost positions and fields through the existing plan.
 template <int Dim>
@@ -243,6 +272,7 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
     PetscCall(checkParticleCount());
     PetscCall(halo_.build(decomp_, ps_, radius));
     PetscCall(BuildNeighborList(ps_, radius, &nl_));
+    if (hField_ >= 0) PruneNeighborList(ps_, ps_.data(hField_), h_, &nl_);
     xBuilt_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
     PetscCall(halo_.globalIndices(comm_, &rowIndex_));
     if (opt_.wallRhs > 0) markWallJumpRows(); // walls do not move: the rows change with the local order only
@@ -261,7 +291,8 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit));
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit,
+                          hField_ >= 0 ? ps_.data(hField_) : nullptr));
   st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
   st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;
   PetscCall(checkStencils());
@@ -302,7 +333,7 @@ void Simulation<Dim>::markWallJumpRows()
   const PetscInt n = ps_.numOwned();
   jumpRow_.assign(n, 0);
   if (opt_.wallRhs != 2 || wallVel_ < 0) return;
-  for (PetscInt i = 0; i < n; ++i) jumpRow_[i] = !isFluid(ps_.kind[i]) && SupportHoldsWallJump(ps_, nl_, i, h_, ps_.data(wallVel_));
+  for (PetscInt i = 0; i < n; ++i) jumpRow_[i] = !isFluid(ps_.kind[i]) && SupportHoldsWallJump(ps_, nl_, i, hAt(i), ps_.data(wallVel_));
 }
 
 // u* -= theta dt grad p_old on fluid particles (-pressure_increment), then u* on the ghosts.
@@ -354,7 +385,7 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
   for (PetscInt i = 0; i < n; ++i) {
     const bool lap = ppe_.laplacianRow(ps_, i);
     double     ng  = 0; // n . g on a Neumann row, scaled by 1/h as the row is
-    for (int d = 0; !lap && d < Dim; ++d) ng += ps_.data(normal_)[i * Dim + d] * g[d] / h_;
+    for (int d = 0; !lap && d < Dim; ++d) ng += ps_.data(normal_)[i * Dim + d] * g[d] / hAt(i);
     rhs_[i] = !lap ? ng : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
   }
   if (exact_.active() && exact_.singular() && !homogeneous_) {
@@ -474,7 +505,6 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   if (corner_.active() && !homogeneous_) // the corner flow's share of D(u) is not a divergence of the flow
     for (PetscInt i = 0; i < n; ++i) work_[i] -= corner_.divergence()[i];
   std::copy(work_.begin(), work_.end(), ps_.data(div_));
-  const double vol = std::pow(scene_->spacing(), Dim);
   double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
   double       dmax = 0, gmax[2];
   for (PetscInt i = 0; i < n; ++i) {
@@ -484,7 +514,7 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
     loc[1] += 1;
     double u2 = 0;
     for (int d = 0; d < Dim; ++d) u2 += ps_.data(vel_)[i * Dim + d] * ps_.data(vel_)[i * Dim + d];
-    loc[2] += 0.5 * u2 * vol;
+    loc[2] += 0.5 * u2 * volumeAt(i);
     loc[3] = std::max(loc[3], std::sqrt(u2));
   }
   double lmax[2] = {dmax, loc[3]};
@@ -635,7 +665,7 @@ PetscErrorCode Simulation<Dim>::step()
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &numax, 1, MPIU_REAL, MPI_MAX, comm_));
   PetscCall(diagnose(0));
-  PetscCall(timeStep_.compute(h_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));
+  PetscCall(timeStep_.compute(hMin_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));
   dt = std::min(dt, std::max(opt_.tEnd - t_, 1e-12 * dt)); // land on t_end
   PetscCall(predict(dt));
   PetscCall(project(dt));

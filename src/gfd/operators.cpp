@@ -11,19 +11,19 @@ static inline double HarmonicMean(const double *gamma, PetscInt i, PetscInt j)
 // Gradient and Laplacian weights of neighbour entry k from the quadratic fit (the
 // operators' gradient uses (f_i - f_j), hence the sign).
 template <int Dim>
-static Point<Dim> FitGradient(const Stencils<Dim> &st, PetscInt k)
+static Point<Dim> FitGradient(const Stencils<Dim> &st, PetscInt i, PetscInt k)
 {
   Point<Dim> g;
-  for (int d = 0; d < Dim; ++d) g[d] = -st.fit[k * Stencils<Dim>::kQuadTerms + d] / st.h;
+  for (int d = 0; d < Dim; ++d) g[d] = -st.fit[k * Stencils<Dim>::kQuadTerms + d] / st.hOf(i);
   return g;
 }
 
 template <int Dim>
-static double FitLaplacian(const Stencils<Dim> &st, PetscInt k)
+static double FitLaplacian(const Stencils<Dim> &st, PetscInt i, PetscInt k)
 {
   double lap = 0;
   for (int d = 0; d < Dim; ++d) lap += 2 * st.fit[k * Stencils<Dim>::kQuadTerms + QuadraticDiagonal<Dim>(d)];
-  return lap / (st.h * st.h);
+  return lap / (st.hOf(i) * st.hOf(i));
 }
 
 template <int Dim>
@@ -33,7 +33,7 @@ void GfdOperators<Dim>::gradientRow(PetscInt i, const double *gamma, std::vector
   g.resize(nl.rowSize(i));
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
-    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.gradientFromFit ? FitGradient(st_, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
+    g[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.gradientFromFit ? FitGradient(st_, i, k) : Point<Dim>(st_.w[k] * (st_.B[i] * (ps_.x[i] - ps_.x[j]))));
   }
 }
 
@@ -46,7 +46,7 @@ void GfdOperators<Dim>::laplacianRow(PetscInt i, const double *gamma, std::vecto
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const PetscInt j      = nl.index[k];
     const double   fac    = 1 - (ps_.x[i] - ps_.x[j]).dot(st_.o[i]);
-    c[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? FitLaplacian(st_, k) : scale * st_.w[k] * fac);
+    c[k - nl.offset[i]] = HarmonicMean(gamma, i, j) * (st_.order == 2 ? FitLaplacian(st_, i, k) : scale * st_.w[k] * fac);
   }
 }
 
@@ -111,7 +111,7 @@ void GfdOperators<Dim>::laplacian(const double *f, int ncomp, double *out) const
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
     if (st_.laplacianFromFit) {
       c.resize(nl.rowSize(i));
-      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) c[k - nl.offset[i]] = FitLaplacian(st_, k);
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) c[k - nl.offset[i]] = FitLaplacian(st_, i, k);
     } else laplacianRow(i, nullptr, c);
     for (int m = 0; m < ncomp; ++m) {
       double s = 0;
@@ -141,7 +141,7 @@ void GfdOperators<Dim>::quadraticShift(const double *f, int ncomp, const double 
   const NeighborList &nl = *st_.nl;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
     Point<Dim> s;
-    for (int a = 0; a < Dim; ++a) s[a] = dr[i * Dim + a] / st_.h;
+    for (int a = 0; a < Dim; ++a) s[a] = dr[i * Dim + a] / st_.hOf(i);
     const Eigen::Matrix<double, NB, 1> P = QuadraticBasis<Dim>(s);
     for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
     for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {

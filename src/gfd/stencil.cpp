@@ -35,7 +35,7 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
 }
 
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order, bool quadratic)
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal hMax, Stencils<Dim> *st, int order, bool quadratic, const double *hField)
 {
   const LogEvents *ev;
   PetscFunctionBeginUser;
@@ -43,7 +43,9 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   PetscCall(PetscLogEventBegin(ev->stencils, 0, 0, 0, 0));
   const PetscInt n = ps.numOwned();
   st->nl           = &nl;
-  st->h            = h;
+  st->h            = hMax;
+  if (hField) st->hi.assign(hField, hField + n);
+  else st->hi.clear();
   st->w.resize(nl.index.size());
   st->B.resize(n);
   st->o.resize(n);
@@ -54,6 +56,7 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   quadratic = quadratic || order == 2;
   st->fit.resize(quadratic ? nl.index.size() * Stencils<Dim>::kQuadTerms : 0);
   for (PetscInt i = 0; i < n; ++i) {
+    const PetscReal h = st->hOf(i);
     Tensor<Dim> M   = Tensor<Dim>::Zero();
     Point<Dim>  sum = Point<Dim>::Zero();
     for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
@@ -87,7 +90,7 @@ PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *, int, bool);
-template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *, int, bool);
+template PetscErrorCode BuildStencils<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, Stencils<2> *, int, bool, const double *);
+template PetscErrorCode BuildStencils<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, Stencils<3> *, int, bool, const double *);
 
 } // namespace gfdmix

@@ -83,6 +83,24 @@ PetscErrorCode BuildNeighborList(const ParticleSet<Dim> &ps, PetscReal radius, N
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+template <int Dim>
+void PruneNeighborList(const ParticleSet<Dim> &ps, const double *hField, PetscReal hMax, NeighborList *nl)
+{
+  size_t         out = 0;
+  PetscInt       begin = 0;
+  const PetscInt n     = static_cast<PetscInt>(nl->offset.size()) - 1;
+  for (PetscInt i = 0; i < n; ++i) {
+    const double r = nl->radius * hField[i] / hMax;
+    for (PetscInt k = begin; k < nl->offset[i + 1]; ++k)
+      if ((ps.x[i] - ps.x[nl->index[k]]).squaredNorm() < r * r) nl->index[out++] = nl->index[k];
+    begin             = nl->offset[i + 1];
+    nl->offset[i + 1] = static_cast<PetscInt>(out);
+  }
+  nl->index.resize(out);
+}
+
+template void PruneNeighborList<2>(const ParticleSet<2> &, const double *, PetscReal, NeighborList *);
+template void PruneNeighborList<3>(const ParticleSet<3> &, const double *, PetscReal, NeighborList *);
 template PetscErrorCode BuildNeighborList<2>(const ParticleSet<2> &, PetscReal, NeighborList *);
 template PetscErrorCode BuildNeighborList<3>(const ParticleSet<3> &, PetscReal, NeighborList *);
 

@@ -47,6 +47,8 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   PetscCall(PetscOptionsBool("-lid_corners_moving", "The lid's two end points and the corner dummy blocks above y = 1 move with the lid", "gfdmix", movingCorners_, &movingCorners_, nullptr));
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeInt("-refine_levels", "Levels of a graded cloud around the two lid ends: level l has spacing dx/2^l (0: uniform; needs -eulerian)", &levels_, 0, 4, nullptr));
+  PetscCall(GfdOptionsRangeReal("-refine_radius", "Half-width R of the squares around the lid ends refined to dx/2; level l covers R/2^(l-1) (a multiple of dx)", &refineRadius_, 0, Bound::Open, 0.5, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
   if (mixture_ || help) PetscCall(mix_.setFromOptions(comm));
@@ -57,6 +59,10 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   }
   n_ = static_cast<PetscInt>(std::lround(1.0 / dx_));
   PetscCheck(std::abs(n_ * dx_ - 1.0) < 1e-9, comm, PETSC_ERR_ARG_OUTOFRANGE, "Option -dx = %g: the cavity needs 1/dx to be an integer (e.g. 0.05, 0.025)", (double)dx_);
+  // The squares' edges must lie on cell edges of the next coarser level, so that the levels tile.
+  const double cells = refineRadius_ / dx_;
+  PetscCheck(levels_ == 0 || (std::abs(cells - std::round(cells)) < 1e-9 && cells >= 0.5), comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "Option -refine_radius = %g: must be a positive multiple of -dx %g, at most 0.5", (double)refineRadius_, (double)dx_);
   // Enough layers that a fluid particle dx/2 from the wall sees a full support radius 3h.
   layers_ = static_cast<PetscInt>(std::ceil(kKernelSupport * hFactor_ - 0.5)) - 1;
   layers_ = std::max<PetscInt>(layers_, 1);
@@ -98,51 +104,90 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
   PetscCall(ps.registerField("normal", 2, false, &normal_));
   PetscCall(ps.registerField("wall_layer", 1, false, &layer_));
   ps.field(normal_).constant = ps.field(layer_).constant = true;
+  if (levels_ > 0) {
+    PetscCall(ps.registerField("smoothing_length", 1, true, &hField_));
+    ps.field(hField_).constant = true;
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Global ids: fluid particles 0 .. n^2-1 row by row; then the boundary lattice k dx,
-// k = -layers .. n + layers, minus its interior, row by row.
+// Chebyshev distance to the nearer lid end, d = max(min(|x|, |1 - x|), |1 - y|): level l covers
+// d <= R / 2^(l-1). Closed, so that a lattice node on a square's edge belongs to the finer level,
+// whose lattice holds it too.
+int CavityScene::refinementLevel(const Point<2> &x) const
+{
+  const double d = std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));
+  int          l = 0;
+  while (l < levels_ && d <= refineRadius_ * std::ldexp(1.0, -l) + 1e-9 * dx_) ++l;
+  return l;
+}
+
+// Fluid particles of one level: the cells (i + 1/2, j + 1/2) dx/2^l whose centre has that level.
+void CavityScene::addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const
+{
+  const PetscInt f = PetscInt(1) << level, nl = n_ * f;
+  const double   d = dx_ / f;
+  for (PetscInt j = 0; j < nl; ++j)
+    for (PetscInt i = 0; i < nl; ++i) {
+      const Point<2> c((i + 0.5) * d, (j + 0.5) * d);
+      if (refinementLevel(c) != level) continue;
+      const PetscInt g = (*gid)++;
+      if (g % size != rank) continue;
+      // Deterministic in gid, so every rank count builds the same cloud.
+      const double jx = jitter_ * (2 * Hash01(g, 1) - 1), jy = jitter_ * (2 * Hash01(g, 2) - 1);
+      const PetscInt p = ps.addOwned(Point<2>((i + 0.5 + jx) * d, (j + 0.5 + jy) * d), g, Kind::Fluid);
+      if (hField_ >= 0) ps.data(hField_)[p] = hFactor_ * d;
+    }
+}
+
+// Wall and dummy particles of one level: the nodes (i, j) dx/2^l outside the cavity's interior,
+// layers dx deep, whose position has that level.
+void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size)
+{
+  const PetscInt f = PetscInt(1) << level, nl = n_ * f, depth = layers_ * f;
+  const double   d = dx_ / f;
+  for (PetscInt j = -depth; j <= nl + depth; ++j)
+    for (PetscInt i = -depth; i <= nl + depth; ++i) {
+      const bool interior = i > 0 && i < nl && j > 0 && j < nl;
+      const Point<2> x(i * d, j * d);
+      if (interior || refinementLevel(x) != level) continue;
+      const PetscInt g = (*gid)++;
+      if (pinned_ < 0) pinned_ = g; // the bottom-left outer corner dummy
+      if (g % size != rank) continue;
+      const bool     onWall = i >= 0 && i <= nl && j >= 0 && j <= nl;
+      const PetscInt p      = ps.addOwned(x, g, onWall ? Kind::Wall : Kind::Dummy);
+      // The lid and the dummies above it move; the lid's end points and the corner blocks above
+      // y = 1 belong to the side walls unless -lid_corners moving.
+      const bool lid           = j >= nl && (movingCorners_ || (i > 0 && i < nl));
+      ps.data(vel_)[2 * p]     = lid ? lidSpeed(x[0]) : 0.0;
+      ps.data(vel_)[2 * p + 1] = 0.0;
+      Point<2> nrm(i < 0 ? -1.0 : (i > nl ? 1.0 : 0.0), j < 0 ? -1.0 : (j > nl ? 1.0 : 0.0));
+      if (nrm.norm() > 0) nrm.normalize();
+      // Layer index in units of dx: the outermost ring (Neumann rows in the PPE) is layer layers_
+      // on every level; the finer rings inside it count as inner layers.
+      const PetscInt k = std::max({-i, -j, i - nl, j - nl, PetscInt(0)});
+      ps.data(layer_)[p]          = k == depth ? layers_ : std::min(layers_ - 1, (k + f - 1) / f);
+      ps.data(normal_)[2 * p]     = nrm[0];
+      ps.data(normal_)[2 * p + 1] = nrm[1];
+      if (hField_ >= 0) ps.data(hField_)[p] = hFactor_ * d;
+    }
+}
+
+// Global ids: the fluid particles level by level, row by row; then the boundary lattice level by
+// level (k dx, k = -layers .. n + layers on level 0, minus the interior), row by row. Without
+// refinement: fluid 0 .. n^2-1, then the boundary.
 PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int size)
 {
   PetscFunctionBeginUser;
   PetscInt gid = 0;
-  auto     mine = [&](PetscInt g) { return g % size == rank; };
-  for (PetscInt j = 0; j < n_; ++j)
-    for (PetscInt i = 0; i < n_; ++i, ++gid)
-      if (mine(gid)) {
-        // Deterministic in gid, so every rank count builds the same cloud.
-        const double jx = jitter_ * (2 * Hash01(gid, 1) - 1), jy = jitter_ * (2 * Hash01(gid, 2) - 1);
-        ps.addOwned(Point<2>((i + 0.5 + jx) * dx_, (j + 0.5 + jy) * dx_), gid, Kind::Fluid);
-      }
+  for (int l = 0; l <= levels_; ++l) addFluidLevel(ps, l, &gid, rank, size);
   const int alpha = ps.fieldIndex("solid_fraction"), nu = ps.fieldIndex("kinematic_viscosity");
   for (PetscInt p = 0; alpha >= 0 && p < ps.numOwned(); ++p) {
     ps.data(alpha)[p] = ps.x[p][0] < 0.5 ? alphaLeft_ : alphaRight_;
     if (nu >= 0) ps.data(nu)[p] = mix_.kinematicViscosity(ps.data(alpha)[p]);
   }
   pinned_ = -1;
-  for (PetscInt j = -layers_; j <= n_ + layers_; ++j)
-    for (PetscInt i = -layers_; i <= n_ + layers_; ++i) {
-      const bool interior = i > 0 && i < n_ && j > 0 && j < n_;
-      if (interior) continue;
-      if (pinned_ < 0) pinned_ = gid; // the bottom-left outer corner dummy
-      const bool     onWall = i >= 0 && i <= n_ && j >= 0 && j <= n_;
-      const Point<2> x(i * dx_, j * dx_);
-      if (mine(gid)) {
-        const PetscInt p = ps.addOwned(x, gid, onWall ? Kind::Wall : Kind::Dummy);
-        // The lid and the dummies above it move; the lid's end points and the corner blocks above
-        // y = 1 belong to the side walls unless -lid_corners moving.
-        const bool lid               = j >= n_ && (movingCorners_ || (i > 0 && i < n_));
-        ps.data(vel_)[2 * p]         = lid ? lidSpeed(x[0]) : 0.0;
-        ps.data(vel_)[2 * p + 1]     = 0.0;
-        Point<2> nrm(i < 0 ? -1.0 : (i > n_ ? 1.0 : 0.0), j < 0 ? -1.0 : (j > n_ ? 1.0 : 0.0));
-        if (nrm.norm() > 0) nrm.normalize();
-        ps.data(layer_)[p]          = std::max({-i, -j, i - n_, j - n_, PetscInt(0)});
-        ps.data(normal_)[2 * p]     = nrm[0];
-        ps.data(normal_)[2 * p + 1] = nrm[1];
-      }
-      ++gid;
-    }
+  for (int l = 0; l <= levels_; ++l) addBoundaryLevel(ps, l, &gid, rank, size);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -198,6 +243,9 @@ PetscErrorCode CavityScene::view(MPI_Comm comm) const
                               " wall layer + %" PetscInt_FMT " dummy layers, nu = %g, %s lid\n",
                         mixture_ ? "mixture; Re and nu of the mixed state" : "single phase", 1.0 / nu, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, nu,
                         regularised_ ? "regularised" : "uniform"));
+  if (levels_ > 0)
+    PetscCall(PetscPrintf(comm, "Graded cloud: %" PetscInt_FMT " level(s) around the lid ends, spacing dx/2^l within %g/2^(l-1) of them (Chebyshev distance), finest dx/%d\n", levels_,
+                          (double)refineRadius_, 1 << levels_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -31,11 +31,11 @@ bool ExactRows<Dim>::wantRow(const ParticleSet<Dim> &ps, const Stencils<Dim> &st
   if (set_ == ExactRowSet::NearWall) {
     for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const PetscInt j = nl.index[k];
-      if (ps.kind[j] == static_cast<int>(Kind::Wall) && (ps.x[j] - ps.x[i]).norm() < kKernelSupport * st.h) return true;
+      if (ps.kind[j] == static_cast<int>(Kind::Wall) && (ps.x[j] - ps.x[i]).norm() < kKernelSupport * st.hOf(i)) return true;
     }
     return false;
   }
-  return SupportHoldsWallJump(ps, nl, i, st.h, uw);
+  return SupportHoldsWallJump(ps, nl, i, st.hOf(i), uw);
 }
 
 // D_f: (D_f v)_i = sum_k g_ik . (v_i - v_j(k)) over the fluid entries of v (the corrected

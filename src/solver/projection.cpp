@@ -161,7 +161,7 @@ PetscErrorCode Projection<Dim>::assemble(const ParticleSet<Dim> &ps, const Stenc
       Point<Dim> nrm;
       for (int d = 0; d < Dim; ++d) nrm[d] = ps.data(normal)[i * Dim + d];
       for (PetscInt k = 0; k < m; ++k) {
-        const double a = nrm.dot(g[k]) / st.h;
+        const double a = nrm.dot(g[k]) / st.hOf(i);
         vals[0] += a;
         vals[k + 1] = -a;
       }

@@ -37,12 +37,12 @@ PetscErrorCode WallMirror<Dim>::registerFields(ParticleSet<Dim> &ps)
 }
 
 template <int Dim>
-PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h)
+PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h, const double *hField)
 {
   PetscFunctionBeginUser;
   comm_ = comm;
   h_    = h;
-  std::vector<double> mine; // gid, mirror point
+  std::vector<double> mine; // gid, smoothing length, mirror point
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     for (int d = 0; d < Dim; ++d) ps.data(wallVel_)[i * Dim + d] = isFluid(ps.kind[i]) ? 0.0 : ps.data(vel)[i * Dim + d];
     Point<Dim> xm;
@@ -50,6 +50,7 @@ PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, Pa
     PetscCheck(scene.mirrorPoint(ps.x[i], &xm), PETSC_COMM_SELF, PETSC_ERR_SUP, "Scene %s gives no mirror point for dummy gid %" PetscInt_FMT ": use -dummy_mirror 0",
                scene.name(), ps.gid[i]);
     mine.push_back(static_cast<double>(ps.gid[i]));
+    mine.push_back(hField ? hField[i] : h);
     for (int d = 0; d < Dim; ++d) mine.push_back(xm[d]);
   }
   PetscMPIInt size, count = static_cast<PetscMPIInt>(mine.size());
@@ -59,12 +60,14 @@ PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, Pa
   for (int r = 0; r < size; ++r) displ[r + 1] = displ[r] + counts[r];
   std::vector<double> all(displ[size]);
   PetscCallMPI(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm));
-  const PetscInt nd = static_cast<PetscInt>(all.size()) / (Dim + 1);
+  const PetscInt nd = static_cast<PetscInt>(all.size()) / (Dim + 2);
   xm_.resize(nd);
+  hm_.resize(nd);
   slot_.clear();
   for (PetscInt s = 0; s < nd; ++s) {
-    slot_[static_cast<PetscInt>(all[s * (Dim + 1)])] = s;
-    for (int d = 0; d < Dim; ++d) xm_[s][d] = all[s * (Dim + 1) + 1 + d];
+    slot_[static_cast<PetscInt>(all[s * (Dim + 2)])] = s;
+    hm_[s] = all[s * (Dim + 2) + 1];
+    for (int d = 0; d < Dim; ++d) xm_[s][d] = all[s * (Dim + 2) + 2 + d];
   }
   // Cell list of the mirror points.
   const double support = kKernelSupport * h_;
@@ -139,7 +142,7 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
     const PetscInt s = slot_.at(ps.gid[i]);
     const double  *f = &fit[static_cast<size_t>(s) * Dim];
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
-    const int n = curvature_ ? FlatWallAxis(ps.x[i], xm_[s], h_) : -1;
+    const int n = curvature_ ? FlatWallAxis(ps.x[i], xm_[s], hm_[s]) : -1;
     if (n >= 0) // u_n(w + a n) + u_n(w - a n) = 2 u_n(w) + a^2 d2u_n/dn2, with 2a the dummy-mirror gap
       u[i * Dim + n] += 0.25 * (ps.x[i] - xm_[s]).squaredNorm() * curv[static_cast<size_t>(s)];
   }
@@ -202,7 +205,7 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
       if (!valid) continue;
       for (PetscInt k = start_[cell]; k < start_[cell + 1]; ++k) {
         const PetscInt   s = members_[k];
-        const Point<Dim> r = (ps.x[j] - xm_[s]) / h_;
+        const Point<Dim> r = (ps.x[j] - xm_[s]) / hm_[s];
         const double     w = QuinticKernel(r.norm());
         if (w <= 0) continue;
         double p[1 + Stencils<Dim>::kQuadTerms] = {1.0};
@@ -234,12 +237,12 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
     if (!curv) continue;
     // Behind a flat wall (the gap to the mirror point along one axis n): d2u_n/dn2 = -sum_t d2u_t/(dt dn)
     // by div u = 0 differentiated along n; the fit's coefficient of s_t s_n is h^2 d2u_t/(dt dn).
-    const int n = FlatWallAxis(ps.x[i], xm_[it->second], h_);
+    const int n = FlatWallAxis(ps.x[i], xm_[it->second], hm_[it->second]);
     if (n < 0) continue; // corners: the plain odd mirror
     double k = 0;
     for (int t = 0; t < Dim; ++t)
       if (t != n) k -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t);
-    (*curv)[static_cast<size_t>(it->second)] = k / (h_ * h_);
+    (*curv)[static_cast<size_t>(it->second)] = k / (hm_[it->second] * hm_[it->second]);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

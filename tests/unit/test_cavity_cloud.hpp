@@ -34,8 +34,15 @@ struct CavityCloud {
     PetscCall(Migrate(decomp, ps));
     PetscCall(halo.build(decomp, ps, radius));
     PetscCall(BuildNeighborList(ps, radius, &nl));
-    PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st));
+    const int hf = ps.fieldIndex("smoothing_length"); // a graded cloud (-refine_levels)
+    if (hf >= 0) PruneNeighborList(ps, ps.data(hf), scene.smoothingLength(), &nl);
+    PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st, 1, false, hField()));
     PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  const double *hField() const
+  {
+    const int hf = ps.fieldIndex("smoothing_length");
+    return hf >= 0 ? ps.data(hf) : nullptr;
   }
   ~CavityCloud() { (void)halo.destroy(); }
 };

@@ -63,6 +63,9 @@ TEST(CavityRun, DistributedEqualsSerialWithHybridWallRows) { CheckDistributedEqu
 // The configuration recommended for fine spacings: the hybrid rows keep the velocity form at the lid
 // ends, where the subtraction's share of the divergence is taken off the fluid rows only.
 TEST(CavityRun, DistributedEqualsSerialWithHybridRowsAndCornerSubtraction) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature -singular_subtraction"); }
+// A graded cloud on the fixed lattice: per-particle smoothing lengths go to the ghosts, the pruned
+// (unsymmetric) neighbour rows into the PPE's preallocation, and each dummy's own h into the mirror.
+TEST(CavityRun, DistributedEqualsSerialOnAGradedCloud) { CheckDistributedEqualsSerial("-eulerian -refine_levels 2 -refine_radius 0.2"); }
 // The old pressure is carried, shifted and migrated with the particles.
 TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 

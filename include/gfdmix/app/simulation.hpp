@@ -87,6 +87,7 @@ private:
   PetscErrorCode fail(PetscInt gid, const char *what);
   PetscErrorCode countParticles(PetscInt counts[3]) const;
   PetscErrorCode restart();
+  PetscErrorCode setUpResolution();
   PetscErrorCode collectTermHooks();
   PetscErrorCode beginTermStep();
   PetscErrorCode endTermStep(PetscReal dt);
@@ -125,6 +126,12 @@ private:
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
   int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1, phi_ = -1;
+  // h_ is the largest smoothing length; on a graded cloud (field smoothing_length, hField_ >= 0)
+  // each particle has its own and hMin_ is the smallest, which sets the time step.
+  int                                   hField_ = -1;
+  PetscReal                             hMin_ = 0;
+  PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
+  double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
   PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;

@@ -8,7 +8,11 @@ namespace gfdmix {
 template <int Dim>
 struct Stencils {
   const NeighborList     *nl = nullptr;
-  PetscReal               h  = 0;
+  PetscReal               h  = 0; // the largest smoothing length (the uniform one without refinement)
+  // Per-particle smoothing lengths of owned particles on a graded cloud; empty when h is uniform.
+  // Particle i's kernel and the scaling of its fit use its own h_i (a gather stencil).
+  std::vector<PetscReal>  hi;
+  PetscReal hOf(PetscInt i) const { return hi.empty() ? h : hi[i]; }
   std::vector<PetscReal>  w;   // W_ij, aligned with nl->index
   std::vector<Tensor<Dim>> B;  // per owned particle
   std::vector<Point<Dim>>  o;
@@ -53,8 +57,9 @@ constexpr int QuadraticDiagonal(int a)
 // Builds the stencils of every owned particle. A particle whose moment matrix is singular (fewer
 // than Dim+1 non-collinear neighbours; with the fit, a singular quadratic fit) is an error naming
 // it. With order 2 or `quadratic` the least-squares quadratic fit is built too. Positions of ghosts
-// must be current.
+// must be current. hField, when given, holds every particle's own smoothing length (owned and
+// ghosts), each at most h.
 template <int Dim>
-PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1, bool quadratic = false);
+PetscErrorCode BuildStencils(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, Stencils<Dim> *st, int order = 1, bool quadratic = false, const double *hField = nullptr);
 
 } // namespace gfdmix

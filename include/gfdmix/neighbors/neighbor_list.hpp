@@ -19,4 +19,10 @@ struct NeighborList {
 template <int Dim>
 PetscErrorCode BuildNeighborList(const ParticleSet<Dim> &ps, PetscReal radius, NeighborList *nl);
 
+// On a graded cloud: keeps in row i only the j with |x_i - x_j| < radius * h_i / hMax (hField: the
+// per-particle smoothing lengths, owned and ghosts). The rows are then no longer symmetric: a
+// coarse particle sees a fine one that does not see it.
+template <int Dim>
+void PruneNeighborList(const ParticleSet<Dim> &ps, const double *hField, PetscReal hMax, NeighborList *nl);
+
 } // namespace gfdmix

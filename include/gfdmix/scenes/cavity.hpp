@@ -31,6 +31,8 @@ public:
   }
   bool singularFlow(const Point<2> &x, SingularFlow<2> *s) const override;
   double lidSpeed(double x) const;
+  // Refinement level of the lattice point x (0 outside the refined squares around the lid ends).
+  int refinementLevel(const Point<2> &x) const;
 
 private:
   PetscReal re_ = 1000, dx_ = 0.05, hFactor_ = 1.0, jitter_ = 0;
@@ -43,7 +45,13 @@ private:
   Point<2>        gravity_ = Point<2>::Zero();
   bool      regularised_   = false;
   PetscInt  n_ = 20, layers_ = 2, pinned_ = -1;
-  int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1;
+  // Graded cloud (-refine_levels L, -refine_radius R): level l in 1..L has spacing dx / 2^l in the
+  // squares of half-width R / 2^(l-1) centred on the lid ends.
+  PetscInt  levels_ = 0;
+  PetscReal refineRadius_ = 0.2;
+  int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1, hField_ = -1;
+  void      addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const;
+  void      addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size);
 };
 
 } // namespace gfdmix

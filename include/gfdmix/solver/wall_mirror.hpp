@@ -29,7 +29,8 @@ public:
   PetscErrorCode registerFields(ParticleSet<Dim> &ps);
   // After the scene created its particles (which carry the wall velocity): stores the wall velocity
   // and collects the mirror points of every dummy on every rank. Collective.
-  PetscErrorCode setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h);
+  // hField: per-particle smoothing lengths on a graded cloud (null: h everywhere); a dummy's fit uses its own.
+  PetscErrorCode setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h, const double *hField = nullptr);
   // Sets the velocity of owned dummies (mirrored, or the wall velocity when disabled) and refreshes
   // the ghosts' velocities. homogeneous: wall velocities taken as zero (frozen-operator probes). Collective.
   PetscErrorCode apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const;
@@ -56,6 +57,7 @@ private:
   int                                    wallVel_ = -1;
   PetscReal                              h_ = 0;
   std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot
+  std::vector<PetscReal>                 hm_;   // the smoothing length of each slot's fit
   std::unordered_map<PetscInt, PetscInt> slot_; // dummy gid -> slot
   // Cell list of the mirror points (they never move): cells of width 3h over their bounding box.
   Point<Dim>                             lo_;
