@@ -56,6 +56,13 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   }
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
+  {
+    const char *conv[] = {"central", "remesh"};
+    PetscInt    c      = opt_.remesh ? 1 : 0;
+    PetscCall(PetscOptionsEList("-eulerian_convection", "Convection on fixed particles: central (-(u . grad) u as a term, forward Euler: unstable at Re = 1000) or remesh (the Lagrangian step, then the velocity re-sampled at the nodes from the quadratic fit at the departure points x - dt u: moving the particles and shifting them back)", "gfdmix", conv, 2, conv[c], &c, nullptr));
+    opt_.remesh = c == 1 ? PETSC_TRUE : PETSC_FALSE;
+  }
+  PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
   PetscOptionsEnd();
 
   PetscCall(CreateScene<Dim>(opt_.scene, &scene_));
@@ -72,7 +79,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   if (opt_.pressureIncrement > 0) PetscCall(ps_.registerField("pressure_increment", 1, false, &phi_)); // the PPE's unknown, kept for its warm start
   PetscCheck(vel_ >= 0 && p_ >= 0, comm, PETSC_ERR_PLIB, "Scene %s must register 'velocity' and 'pressure'", scene_->name());
   std::vector<std::string> termNames = scene_->termNames();
-  if (opt_.eulerian) termNames.push_back("convection");
+  if (opt_.eulerian && !opt_.remesh) termNames.push_back("convection");
   for (const auto &name : termNames) {
     std::unique_ptr<Term<Dim>> term;
     PetscCall(CreateTerm<Dim>(name, scene_->termParameters(), &term));
@@ -84,6 +91,9 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCheck(!(opt_.pressureIncrement > 0 && gravity_.norm() > 0), comm, PETSC_ERR_SUP,
              "-pressure_increment %g with -gravity: the old pressure travels with the particles, but its hydrostatic part belongs to the old positions; use -pressure_increment 0",
              (double)opt_.pressureIncrement);
+  PetscCheck(!(opt_.eulerian && opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
+             "-eulerian_convection remesh with -ppe_wall_rhs %s: the wall rows' increment source assumes the step starts from the projected velocity, which the re-sampled one is not (measured: 32 %% off Botella at Re = 1000); use -ppe_wall_rhs velocity",
+             opt_.wallRhs == 1 ? "increment" : "hybrid");
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
   PetscCall(timeStep_.setFromOptions(comm));
   PetscCall(shifting_.setFromOptions(comm));
@@ -291,7 +301,7 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit,
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit || remeshing(),
                           hField_ >= 0 ? ps_.data(hField_) : nullptr));
   st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
   st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;
@@ -527,6 +537,50 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// -eulerian_convection remesh: the fluid particles of the Lagrangian step would now sit at x + dt u.
+// Shifting them back to the fixed nodes with the quadratic correction re-samples the velocity at the
+// departure point: u(x_i) = u_i + grad u . dr + dr^T H dr / 2 with dr = -dt u_i, from the fit about
+// x_i (a semi-Lagrangian step; the second-order term is what keeps it stable where forward Euler with
+// the central gradient is not). The dummies are mirrored from the new velocity first.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
+  PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
+  const PetscInt n = ps_.numOwned();
+  double        *u = ps_.data(vel_);
+  shift_.assign(static_cast<size_t>(n) * Dim, 0.0);
+  for (PetscInt i = 0; i < n; ++i)
+    if (isFluid(ps_.kind[i]))
+      for (int d = 0; d < Dim; ++d) shift_[i * Dim + d] = -dt * u[i * Dim + d];
+  work_.resize(static_cast<size_t>(n) * Dim);
+  GfdOperators<Dim>(ps_, st_).quadraticShift(u, Dim, shift_.data(), work_.data());
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    // Quasi-monotone: no new extrema, the value stays within the range of i and the neighbours
+    // within 1.5 h_i of the departure point (the fit overshoots next to the lid-end jumps).
+    Point<Dim> xd;
+    for (int d = 0; d < Dim; ++d) xd[d] = ps_.x[i][d] + shift_[i * Dim + d];
+    const double reach2 = 2.25 * hAt(i) * hAt(i);
+    for (int d = 0; d < Dim; ++d) {
+      double lo = u[i * Dim + d], hi = lo;
+      for (PetscInt k = nl_.offset[i]; remeshLimit_ && k < nl_.offset[i + 1]; ++k) {
+        const PetscInt j = nl_.index[k];
+        if ((ps_.x[j] - xd).squaredNorm() > reach2) continue;
+        lo = std::min(lo, u[j * Dim + d]);
+        hi = std::max(hi, u[j * Dim + d]);
+      }
+      u[i * Dim + d] = remeshLimit_ ? std::clamp(work_[i * Dim + d], lo, hi) : work_[i * Dim + d];
+    }
+  }
+  PetscCall(halo_.refreshReals(u, Dim));
+  PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // x += dt u for fluid particles, then shifting with the Taylor correction of the velocity.
 template <int Dim>
 PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
@@ -672,6 +726,7 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(diagnose(dt));
   PetscCall(endTermStep(dt));
   if (!opt_.eulerian) PetscCall(advectAndShift(dt));
+  else if (opt_.remesh) PetscCall(remeshVelocity(dt));
   t_ += dt;
   ++stepCount_;
   report_.step    = stepCount_;

@@ -180,3 +180,36 @@ void CheckGravityIsHydrostatic(const char *extra)
 
 TEST(CavityRun, GravityIsHydrostatic) { CheckGravityIsHydrostatic(""); }
 TEST(CavityRun, GravityIsHydrostaticWithHybridRowsAndSubtraction) { CheckGravityIsHydrostatic("-ppe_wall_rhs hybrid -dummy_normal_curvature -singular_subtraction"); }
+
+// The remeshed convection on fixed particles with every piece that crosses ranks: the re-sampled
+// velocities read the ghosts' fit neighbours, and the graded cloud its own h per particle.
+TEST(CavityRun, DistributedEqualsSerialWithRemeshOnAGradedCloud) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -refine_levels 1"); }
+
+// On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at
+// t = 1.75 next to the downstream lid end, docs/cavity_results.md); the remeshed convection must
+// stay bounded to t = 2, with no fluid speed above the lid's. Both are run, so the test sees the
+// difference.
+TEST(CavityRun, RemeshedConvectionIsStableAtRe1000)
+{
+  PetscInt reached[2] = {0, 0};
+  double   tEnd[2]    = {0, 0};
+  double   umax       = 0;
+  for (int remesh = 0; remesh < 2; ++remesh) {
+    Simulation<2> sim;
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, remesh ? "-re 1000 -t_end 3 -eulerian -eulerian_convection remesh" : "-re 1000 -t_end 3 -eulerian", 0), 0);
+    PetscErrorCode ierr = PETSC_SUCCESS;
+    for (; sim.time() < 2.0 && !ierr; ++reached[remesh]) {
+      ASSERT_EQ(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), 0);
+      ierr = sim.step();
+      ASSERT_EQ(PetscPopErrorHandler(), 0);
+      if (remesh && !ierr) umax = std::max(umax, (double)sim.lastReport().umax);
+    }
+    tEnd[remesh] = sim.time();
+    (void)sim.destroy();
+  }
+  PetscPrintf(PETSC_COMM_WORLD, "Re = 1000, fixed lattice: central convection stopped at t = %.4f (step %d), remeshed at t = %.4f (step %d), largest fluid speed %.4f\n", tEnd[0],
+              (int)reached[0], tEnd[1], (int)reached[1], umax);
+  EXPECT_LT(tEnd[0], 2.0) << "forward Euler with central convection is expected to blow up";
+  EXPECT_GE(tEnd[1], 2.0);
+  EXPECT_LE(umax, 1.0);
+}

@@ -76,6 +76,15 @@ TEST(GradedCloud, OperatorsAreExactAcrossLevels)
     if (!isFluid(c.ps.kind[i])) continue;
     linErr = std::max({linErr, std::abs(g[2 * i] - 0.7), std::abs(g[2 * i + 1] + 0.9)});
   }
+  // The paper's Laplacian (eq. 13) is exact for quadratics on a symmetric stencil only; printed for
+  // the record (docs/cavity_results.md, "A graded cloud"), as it is what the PPE and, by default,
+  // the viscous term use.
+  op.laplacian(quad.data(), 1, lap.data());
+  double eq13 = 0, eq13All;
+  for (PetscInt i = 0; i < n; ++i)
+    if (isFluid(c.ps.kind[i])) eq13 = std::max(eq13, std::abs(lap[i] - kQuadraticLaplacian));
+  MPI_Allreduce(&eq13, &eq13All, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "eq. 13 Laplacian of a quadratic (exact value %g): max error %.3f over the fluid particles\n", kQuadraticLaplacian, eq13All);
   c.st.gradientFromFit = c.st.laplacianFromFit = true;
   op.gradient(quad.data(), g.data());
   op.laplacian(quad.data(), 1, lap.data());
