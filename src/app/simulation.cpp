@@ -4,6 +4,7 @@
 #include <gfdmix/core/options.hpp>
 #include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/parallel/migrate.hpp>
+#include <gfdmix/solver/remesh.hpp>
 #include <gfdmix/solver/wall_jump.hpp>
 #include <gfdmix/io/snapshot_reader.hpp>
 #include <cmath>
@@ -537,11 +538,8 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// -eulerian_convection remesh: the fluid particles of the Lagrangian step would now sit at x + dt u.
-// Shifting them back to the fixed nodes with the quadratic correction re-samples the velocity at the
-// departure point: u(x_i) = u_i + grad u . dr + dr^T H dr / 2 with dr = -dt u_i, from the fit about
-// x_i (a semi-Lagrangian step; the second-order term is what keeps it stable where forward Euler with
-// the central gradient is not). The dummies are mirrored from the new velocity first.
+// -eulerian_convection remesh (solver/remesh.hpp): the dummies are mirrored from the new velocity
+// first, since the fit about a particle next to a wall reads them.
 template <int Dim>
 PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
 {
@@ -550,33 +548,8 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
   PetscCall(GetLogEvents(&ev));
   PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
-  const PetscInt n = ps_.numOwned();
-  double        *u = ps_.data(vel_);
-  shift_.assign(static_cast<size_t>(n) * Dim, 0.0);
-  for (PetscInt i = 0; i < n; ++i)
-    if (isFluid(ps_.kind[i]))
-      for (int d = 0; d < Dim; ++d) shift_[i * Dim + d] = -dt * u[i * Dim + d];
-  work_.resize(static_cast<size_t>(n) * Dim);
-  GfdOperators<Dim>(ps_, st_).quadraticShift(u, Dim, shift_.data(), work_.data());
-  for (PetscInt i = 0; i < n; ++i) {
-    if (!isFluid(ps_.kind[i])) continue;
-    // Quasi-monotone: no new extrema, the value stays within the range of i and the neighbours
-    // within 1.5 h_i of the departure point (the fit overshoots next to the lid-end jumps).
-    Point<Dim> xd;
-    for (int d = 0; d < Dim; ++d) xd[d] = ps_.x[i][d] + shift_[i * Dim + d];
-    const double reach2 = 2.25 * hAt(i) * hAt(i);
-    for (int d = 0; d < Dim; ++d) {
-      double lo = u[i * Dim + d], hi = lo;
-      for (PetscInt k = nl_.offset[i]; remeshLimit_ && k < nl_.offset[i + 1]; ++k) {
-        const PetscInt j = nl_.index[k];
-        if ((ps_.x[j] - xd).squaredNorm() > reach2) continue;
-        lo = std::min(lo, u[j * Dim + d]);
-        hi = std::max(hi, u[j * Dim + d]);
-      }
-      u[i * Dim + d] = remeshLimit_ ? std::clamp(work_[i * Dim + d], lo, hi) : work_[i * Dim + d];
-    }
-  }
-  PetscCall(halo_.refreshReals(u, Dim));
+  RemeshVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), shift_, work_);
+  PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,0 +1,18 @@
+// Remeshed convection on fixed particles (-eulerian_convection remesh): after the Lagrangian step
+// the fluid particles would sit at x + dt u; shifting them back to the fixed nodes with the quadratic
+// correction re-samples the velocity at the departure point, u(x_i) = u_i + grad u . dr + dr^T H dr / 2
+// with dr = -dt u_i, from the fit about x_i. It is a semi-Lagrangian step: the second-order term is
+// what keeps it stable where forward Euler with the central convection term is not.
+#pragma once
+#include <gfdmix/gfd/operators.hpp>
+
+namespace gfdmix {
+
+// Re-samples the fluid entries of u (Dim per particle, owned and ghosts, ghosts current) in place;
+// hField: per-particle smoothing lengths on a graded cloud (null: st.h). With limit, each component
+// is clipped to the range of the particle and its neighbours within 1.5 h_i of the departure point
+// (quasi-monotone: the fit overshoots next to the lid-end velocity jumps).
+template <int Dim>
+void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, std::vector<double> &dr, std::vector<double> &work);
+
+} // namespace gfdmix
