@@ -48,7 +48,13 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeInt("-refine_levels", "Levels of a graded cloud around the two lid ends: level l has spacing dx/2^l (0: uniform; needs -eulerian)", &levels_, 0, 4, nullptr));
-  PetscCall(GfdOptionsRangeReal("-refine_radius", "Half-width R of the squares around the lid ends refined to dx/2; level l covers R/2^(l-1) (a multiple of dx)", &refineRadius_, 0, Bound::Open, 0.5, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-refine_radius", "Half-width R of the squares around the lid ends refined to dx/2 (the depth of the band below the lid with -refine_region lid); level l covers R/2^(l-1) (a multiple of dx)", &refineRadius_, 0, Bound::Open, 0.5, Bound::Closed, nullptr));
+  {
+    const char *regions[] = {"lid_ends", "lid"};
+    PetscInt    region    = refineLid_ ? 1 : 0;
+    PetscCall(PetscOptionsEList("-refine_region", "Where -refine_levels refines: squares around the two lid ends, or a band below the whole lid", "gfdmix", regions, 2, regions[region], &region, nullptr));
+    refineLid_ = region == 1;
+  }
   PetscOptionsEnd();
   PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
   if (mixture_ || help) PetscCall(mix_.setFromOptions(comm));
@@ -111,12 +117,12 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Chebyshev distance to the nearer lid end, d = max(min(|x|, |1 - x|), |1 - y|): level l covers
-// d <= R / 2^(l-1). Closed, so that a lattice node on a square's edge belongs to the finer level,
+// Chebyshev distance to the nearer lid end, d = max(min(|x|, |1 - x|), |1 - y|), or with
+// -refine_region lid the distance to the lid's line, |1 - y|: level l covers d <= R / 2^(l-1). Closed, so that a lattice node on a square's edge belongs to the finer level,
 // whose lattice holds it too.
 int CavityScene::refinementLevel(const Point<2> &x) const
 {
-  const double d = std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));
+  const double d = refineLid_ ? std::abs(1 - x[1]) : std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));
   int          l = 0;
   while (l < levels_ && d <= refineRadius_ * std::ldexp(1.0, -l) + 1e-9 * dx_) ++l;
   return l;
@@ -244,8 +250,8 @@ PetscErrorCode CavityScene::view(MPI_Comm comm) const
                         mixture_ ? "mixture; Re and nu of the mixed state" : "single phase", 1.0 / nu, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, nu,
                         regularised_ ? "regularised" : "uniform"));
   if (levels_ > 0)
-    PetscCall(PetscPrintf(comm, "Graded cloud: %" PetscInt_FMT " level(s) around the lid ends, spacing dx/2^l within %g/2^(l-1) of them (Chebyshev distance), finest dx/%d\n", levels_,
-                          (double)refineRadius_, 1 << levels_));
+    PetscCall(PetscPrintf(comm, "Graded cloud: %" PetscInt_FMT " level(s) %s, spacing dx/2^l within %g/2^(l-1) of %s, finest dx/%d\n", levels_,
+                          refineLid_ ? "below the lid" : "around the lid ends", (double)refineRadius_, refineLid_ ? "it" : "them (Chebyshev distance)", 1 << levels_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

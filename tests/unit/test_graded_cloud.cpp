@@ -17,11 +17,11 @@ double Quadratic(const Point<2> &x) { return 1 + 0.7 * x[0] - 0.4 * x[1] + 0.3 *
 Point<2> QuadraticGradient(const Point<2> &x) { return Point<2>(0.7 + 0.6 * x[0] - 0.5 * x[1], -0.4 - 0.5 * x[0] + 0.4 * x[1]); }
 constexpr double kQuadraticLaplacian = 2 * 0.3 + 2 * 0.2;
 
-PetscErrorCode BuildGraded(test::CavityCloud &c, WallMirror<2> *mirror = nullptr)
+PetscErrorCode BuildGraded(test::CavityCloud &c, WallMirror<2> *mirror = nullptr, const char *opts = kGraded)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(nullptr));
-  PetscCall(PetscOptionsInsertString(nullptr, kGraded));
+  PetscCall(PetscOptionsInsertString(nullptr, opts));
   if (mirror) {
     PetscCall(mirror->setFromOptions(PETSC_COMM_WORLD));
     PetscCall(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror->registerFields(ps); }));
@@ -53,6 +53,26 @@ TEST(GradedCloud, LevelsTileTheCavity)
   EXPECT_NEAR(glob[0], expected, 1e-9) << "fluid particles";
   EXPECT_NEAR(glob[1], 1.0, 1e-12) << "their cells tile the unit cavity";
   EXPECT_GT(closestAll, 0.5 * dx / 4) << "no two particles closer than half the finest spacing (no duplicates at level edges)";
+}
+
+// -refine_region lid: one level in the band 1 - R <= y <= 1 below the whole lid.
+TEST(GradedCloud, BandBelowTheLidTilesTheCavity)
+{
+  test::CavityCloud c;
+  ASSERT_EQ(BuildGraded(c, nullptr, "-dx 0.05 -refine_levels 1 -refine_radius 0.2 -refine_region lid"), 0);
+  const double dx = 0.05, R = 0.2, hMax = c.scene.smoothingLength();
+  double       loc[3] = {0, 0, 0}, glob[3];
+  for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+    if (!isFluid(c.ps.kind[i])) continue;
+    const bool fine = c.hField()[i] < hMax;
+    loc[0] += 1;
+    loc[1] += std::pow(dx * c.hField()[i] / hMax, 2);
+    if (fine != (c.ps.x[i][1] > 1 - R)) loc[2] += 1; // fine exactly inside the band
+  }
+  MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_NEAR(glob[0], (1 - R) / (dx * dx) + R / std::pow(dx / 2, 2), 1e-9);
+  EXPECT_NEAR(glob[1], 1.0, 1e-12);
+  EXPECT_EQ(glob[2], 0) << "particles of the wrong level";
 }
 
 // Polynomial reproduction does not need a uniform cloud: the renormalised gradient (eq. 9) is

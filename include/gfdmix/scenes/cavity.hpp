@@ -49,6 +49,7 @@ private:
   // squares of half-width R / 2^(l-1) centred on the lid ends.
   PetscInt  levels_ = 0;
   PetscReal refineRadius_ = 0.2;
+  bool      refineLid_    = false; // -refine_region lid: a band below the whole lid instead
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1, hField_ = -1;
   void      addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const;
   void      addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size);
