@@ -30,6 +30,7 @@ set(GFDMIX_BAD_INPUTS
   "graded_lagrangian|-refine_levels 2|A graded cloud (scene option -refine_levels > 0) needs -eulerian"
   "refine_radius_off_lattice|-eulerian -refine_levels 1 -refine_radius 0.03|Option -refine_radius = 0.03: must be a positive multiple of -dx 0.05"
   "too_many_levels|-eulerian -refine_levels 5|Option -refine_levels = 5"
+  "remesh_without_eulerian|-eulerian_convection remesh|-eulerian_convection remesh needs -eulerian"
   "remesh_with_hybrid_rows|-eulerian -eulerian_convection remesh -ppe_wall_rhs hybrid|-eulerian_convection remesh with -ppe_wall_rhs hybrid")
 foreach(entry ${GFDMIX_BAD_INPUTS})
   string(REPLACE "|" ";" parts "${entry}")

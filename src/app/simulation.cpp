@@ -92,6 +92,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCheck(!(opt_.pressureIncrement > 0 && gravity_.norm() > 0), comm, PETSC_ERR_SUP,
              "-pressure_increment %g with -gravity: the old pressure travels with the particles, but its hydrostatic part belongs to the old positions; use -pressure_increment 0",
              (double)opt_.pressureIncrement);
+  PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
   PetscCheck(!(opt_.eulerian && opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
              "-eulerian_convection remesh with -ppe_wall_rhs %s: the wall rows' increment source assumes the step starts from the projected velocity, which the re-sampled one is not (measured: 32 %% off Botella at Re = 1000); use -ppe_wall_rhs velocity",
              opt_.wallRhs == 1 ? "increment" : "hybrid");
