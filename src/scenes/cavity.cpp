@@ -48,13 +48,14 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeInt("-refine_levels", "Levels of a graded cloud around the two lid ends: level l has spacing dx/2^l (0: uniform; needs -eulerian)", &levels_, 0, 4, nullptr));
-  PetscCall(GfdOptionsRangeReal("-refine_radius", "Half-width R of the squares around the lid ends refined to dx/2 (the depth of the band below the lid with -refine_region lid); level l covers R/2^(l-1) (a multiple of dx)", &refineRadius_, 0, Bound::Open, 0.5, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-refine_radius", "Half-width R of the squares around the lid ends refined to dx/2 (the depth of the band below the lid with -refine_region lid); level l covers R/2^(l-1) (a multiple of dx)", &refineRadius_, 0, Bound::Open, 2.0, Bound::Closed, nullptr));
   {
     const char *regions[] = {"lid_ends", "lid"};
     PetscInt    region    = refineLid_ ? 1 : 0;
     PetscCall(PetscOptionsEList("-refine_region", "Where -refine_levels refines: squares around the two lid ends, or a band below the whole lid", "gfdmix", regions, 2, regions[region], &region, nullptr));
     refineLid_ = region == 1;
   }
+  PetscCall(GfdOptionsRangeReal("-refine_h_ramp", "Depth (in parent spacings) over which a refined level's h falls from the parent's to its own (0: h jumps 2:1 at the level's edge)", &hRamp_, 0, Bound::Closed, 8, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
   if (mixture_ || help) PetscCall(mix_.setFromOptions(comm));
@@ -68,7 +69,7 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   // The squares' edges must lie on cell edges of the next coarser level, so that the levels tile.
   const double cells = refineRadius_ / dx_;
   PetscCheck(levels_ == 0 || (std::abs(cells - std::round(cells)) < 1e-9 && cells >= 0.5), comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "Option -refine_radius = %g: must be a positive multiple of -dx %g, at most 0.5", (double)refineRadius_, (double)dx_);
+             "Option -refine_radius = %g: must be a positive multiple of -dx %g", (double)refineRadius_, (double)dx_);
   // Enough layers that a fluid particle dx/2 from the wall sees a full support radius 3h.
   layers_ = static_cast<PetscInt>(std::ceil(kKernelSupport * hFactor_ - 0.5)) - 1;
   layers_ = std::max<PetscInt>(layers_, 1);
@@ -120,12 +121,29 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
 // Chebyshev distance to the nearer lid end, d = max(min(|x|, |1 - x|), |1 - y|), or with
 // -refine_region lid the distance to the lid's line, |1 - y|: level l covers d <= R / 2^(l-1). Closed, so that a lattice node on a square's edge belongs to the finer level,
 // whose lattice holds it too.
+double CavityScene::refinementDistance(const Point<2> &x) const
+{
+  return refineLid_ ? std::abs(1 - x[1]) : std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));
+}
+
 int CavityScene::refinementLevel(const Point<2> &x) const
 {
-  const double d = refineLid_ ? std::abs(1 - x[1]) : std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));
+  const double d = refinementDistance(x);
   int          l = 0;
   while (l < levels_ && d <= refineRadius_ * std::ldexp(1.0, -l) + 1e-9 * dx_) ++l;
   return l;
+}
+
+// h of a level-l particle at x: h_factor dx/2^l, or with -refine_h_ramp w the parent level's h at
+// the level's outer edge, falling linearly to its own over a depth of w parent spacings, so that h
+// does not jump 2:1 across the interface.
+double CavityScene::levelSmoothingLength(const Point<2> &x, int level) const
+{
+  const double own = hFactor_ * dx_ / (1 << level);
+  if (level == 0 || hRamp_ <= 0) return own;
+  const double depth = refineRadius_ * std::ldexp(1.0, 1 - level) - refinementDistance(x); // inside the level's edge
+  const double parentSpacing = dx_ / (1 << (level - 1));
+  return own * (1 + std::clamp(1 - depth / (hRamp_ * parentSpacing), 0.0, 1.0));
 }
 
 // Fluid particles of one level: the cells (i + 1/2, j + 1/2) dx/2^l whose centre has that level.
@@ -142,7 +160,7 @@ void CavityScene::addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, in
       // Deterministic in gid, so every rank count builds the same cloud.
       const double jx = jitter_ * (2 * Hash01(g, 1) - 1), jy = jitter_ * (2 * Hash01(g, 2) - 1);
       const PetscInt p = ps.addOwned(Point<2>((i + 0.5 + jx) * d, (j + 0.5 + jy) * d), g, Kind::Fluid);
-      if (hField_ >= 0) ps.data(hField_)[p] = hFactor_ * d;
+      if (hField_ >= 0) ps.data(hField_)[p] = levelSmoothingLength(c, level);
     }
 }
 
@@ -175,7 +193,7 @@ void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid,
       ps.data(layer_)[p]          = k == depth ? layers_ : std::min(layers_ - 1, (k + f - 1) / f);
       ps.data(normal_)[2 * p]     = nrm[0];
       ps.data(normal_)[2 * p + 1] = nrm[1];
-      if (hField_ >= 0) ps.data(hField_)[p] = hFactor_ * d;
+      if (hField_ >= 0) ps.data(hField_)[p] = levelSmoothingLength(x, level);
     }
 }
 

@@ -78,10 +78,10 @@ TEST(GradedCloud, BandBelowTheLidTilesTheCavity)
 // Polynomial reproduction does not need a uniform cloud: the renormalised gradient (eq. 9) is
 // exact for linear fields and the least-squares fit for quadratics, on every particle, with each
 // stencil scaled by its own h across the 2:1 level interfaces.
-TEST(GradedCloud, OperatorsAreExactAcrossLevels)
+void CheckOperatorsExactAcrossLevels(const char *opts)
 {
   test::CavityCloud c;
-  ASSERT_EQ(BuildGraded(c), 0);
+  ASSERT_EQ(BuildGraded(c, nullptr, opts), 0);
   ASSERT_EQ(BuildStencils(c.ps, c.nl, c.scene.smoothingLength(), &c.st, 1, true, c.hField()), 0);
   const PetscInt      n = c.ps.numOwned(), nt = c.ps.numTotal();
   std::vector<double> lin(nt), quad(nt), g(2 * n), lap(n);
@@ -121,6 +121,10 @@ TEST(GradedCloud, OperatorsAreExactAcrossLevels)
   EXPECT_LT(glob[1], 1e-9);
   EXPECT_LT(glob[2], 1e-9); // round-off grows as 1/h^2, h down to dx/4
 }
+
+TEST(GradedCloud, OperatorsAreExactAcrossLevels) { CheckOperatorsExactAcrossLevels(kGraded); }
+// -refine_h_ramp: h varies inside a level, between its own and its parent's.
+TEST(GradedCloud, OperatorsAreExactWithARampedH) { CheckOperatorsExactAcrossLevels("-dx 0.05 -refine_levels 2 -refine_radius 0.2 -refine_h_ramp 2"); }
 
 // A dummy's mirrored value is 2 u_w - u(x_m), with u(x_m) a linear MLS fit: exact for a linear
 // field whatever the dummy's level, provided each fit uses the dummy's own support.

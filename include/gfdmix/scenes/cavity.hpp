@@ -50,6 +50,9 @@ private:
   PetscInt  levels_ = 0;
   PetscReal refineRadius_ = 0.2;
   bool      refineLid_    = false; // -refine_region lid: a band below the whole lid instead
+  PetscReal hRamp_        = 0;     // -refine_h_ramp
+  double    refinementDistance(const Point<2> &x) const;
+  double    levelSmoothingLength(const Point<2> &x, int level) const;
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1, hField_ = -1;
   void      addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const;
   void      addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size);
