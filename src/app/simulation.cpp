@@ -93,7 +93,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
              "-pressure_increment %g with -gravity: the old pressure travels with the particles, but its hydrostatic part belongs to the old positions; use -pressure_increment 0",
              (double)opt_.pressureIncrement);
   PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
-  PetscCheck(!(opt_.eulerian && opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
+  PetscCheck(!(opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
              "-eulerian_convection remesh with -ppe_wall_rhs %s: the wall rows' increment source assumes the step starts from the projected velocity, which the re-sampled one is not (measured: 32 %% off Botella at Re = 1000); use -ppe_wall_rhs velocity",
              opt_.wallRhs == 1 ? "increment" : "hybrid");
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
@@ -303,7 +303,7 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit || remeshing(),
+  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit || opt_.remesh,
                           hField_ >= 0 ? ps_.data(hField_) : nullptr));
   st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
   st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;

@@ -1,5 +1,6 @@
 // GFD operators as explicit neighbour sums over the precomputed stencils.
 #include <gfdmix/gfd/operators.hpp>
+#include <algorithm>
 
 namespace gfdmix {
 
@@ -151,6 +152,24 @@ void GfdOperators<Dim>::quadraticShift(const double *f, int ncomp, const double 
   }
 }
 
+template <int Dim>
+void ClampToLocalRange(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Point<Dim> &centre, double reach, const double *f, int nc, double *value)
+{
+  const double reach2 = reach * reach;
+  for (int c = 0; c < nc; ++c) {
+    double lo = f[i * nc + c], hi = lo;
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      if ((ps.x[j] - centre).squaredNorm() > reach2) continue;
+      lo = std::min(lo, f[j * nc + c]);
+      hi = std::max(hi, f[j * nc + c]);
+    }
+    value[c] = std::clamp(value[c], lo, hi);
+  }
+}
+
+template void ClampToLocalRange<2>(const ParticleSet<2> &, const NeighborList &, PetscInt, const Point<2> &, double, const double *, int, double *);
+template void ClampToLocalRange<3>(const ParticleSet<3> &, const NeighborList &, PetscInt, const Point<3> &, double, const double *, int, double *);
 template class GfdOperators<2>;
 template class GfdOperators<3>;
 

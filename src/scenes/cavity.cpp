@@ -119,8 +119,9 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
 }
 
 // Chebyshev distance to the nearer lid end, d = max(min(|x|, |1 - x|), |1 - y|), or with
-// -refine_region lid the distance to the lid's line, |1 - y|: level l covers d <= R / 2^(l-1). Closed, so that a lattice node on a square's edge belongs to the finer level,
-// whose lattice holds it too.
+// -refine_region lid the distance to the lid's line, |1 - y|: level l covers d <= R / 2^(l-1).
+// Closed, so that a lattice node on a level's edge belongs to the finer level, whose lattice holds
+// it too.
 double CavityScene::refinementDistance(const Point<2> &x) const
 {
   return refineLid_ ? std::abs(1 - x[1]) : std::max(std::min(std::abs(x[0]), std::abs(1 - x[0])), std::abs(1 - x[1]));

@@ -104,20 +104,8 @@ void Shifting<Dim>::compute(const ParticleSet<Dim> &ps, const Stencils<Dim> &st,
 template <int Dim>
 void Shifting<Dim>::clipToNeighbours(const ParticleSet<Dim> &ps, const NeighborList &nl, double h, const double *f, int nc, double *shifted) const
 {
-  const double reach2 = 2.25 * h * h;
-  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
-    if (!isFluid(ps.kind[i])) continue;
-    for (int c = 0; c < nc; ++c) {
-      double lo = f[i * nc + c], hi = lo;
-      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-        const PetscInt j = nl.index[k];
-        if ((ps.x[j] - ps.x[i]).squaredNorm() > reach2) continue;
-        lo = std::min(lo, f[j * nc + c]);
-        hi = std::max(hi, f[j * nc + c]);
-      }
-      shifted[i * nc + c] = std::clamp(shifted[i * nc + c], lo, hi);
-    }
-  }
+  for (PetscInt i = 0; i < ps.numOwned(); ++i)
+    if (isFluid(ps.kind[i])) ClampToLocalRange(ps, nl, i, ps.x[i], 1.5 * h, f, nc, &shifted[i * nc]);
 }
 
 template <int Dim>

@@ -23,7 +23,7 @@ struct RunOptions {
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
   PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1, ppePasses = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
-  PetscBool remesh   = PETSC_FALSE; // with eulerian: convection by re-sampling the Lagrangian step at the fixed nodes
+  PetscBool remesh   = PETSC_FALSE; // with eulerian (refused without): convection by re-sampling the Lagrangian step at the fixed nodes
   PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
   PetscBool viscousFit    = PETSC_FALSE; // viscous Laplacian from the quadratic fit (PPE keeps eq. 13)
   PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
@@ -133,7 +133,6 @@ private:
   int                                   hField_ = -1;
   PetscReal                             hMin_ = 0;
   PetscBool remeshLimit_ = PETSC_TRUE;
-  bool      remeshing() const { return opt_.eulerian && opt_.remesh; }
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;

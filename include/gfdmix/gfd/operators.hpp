@@ -44,4 +44,10 @@ private:
   const Stencils<Dim>    &st_;
 };
 
+// Clamps value (nc components) to the range of f over particle i and its neighbours within `reach`
+// of `centre`: a fitted value taken away from x_i (a shift, a departure point) then creates no new
+// extrema, which the fit's weights, not all positive, would allow.
+template <int Dim>
+void ClampToLocalRange(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscInt i, const Point<Dim> &centre, double reach, const double *f, int nc, double *value);
+
 } // namespace gfdmix

@@ -31,7 +31,8 @@ public:
   }
   bool singularFlow(const Point<2> &x, SingularFlow<2> *s) const override;
   double lidSpeed(double x) const;
-  // Refinement level of the lattice point x (0 outside the refined squares around the lid ends).
+  // Refinement level of the lattice point x (0 outside the refined region: the squares around the
+  // lid ends, or the band below the lid).
   int refinementLevel(const Point<2> &x) const;
 
 private:
