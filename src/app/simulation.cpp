@@ -248,7 +248,7 @@ PetscErrorCode Simulation<Dim>::setUpResolution()
   hField_ = ps_.fieldIndex("smoothing_length");
   hMin_   = h_;
   if (hField_ < 0) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCheck(opt_.eulerian, comm_, PETSC_ERR_SUP, "A graded cloud (scene option -refine_levels > 0) needs -eulerian: moving particles would leave the refined region, and splitting and merging them is not built");
+  PetscCheck(opt_.eulerian, comm_, PETSC_ERR_SUP, "A graded or stretched cloud (scene option -refine_levels > 0 or -stretch > 0) needs -eulerian: moving particles would leave the refined region, and splitting and merging them is not built");
   PetscReal lo = h_;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
     const PetscReal hi = ps_.data(hField_)[i];
@@ -262,7 +262,7 @@ PetscErrorCode Simulation<Dim>::setUpResolution()
 template <int Dim>
 double Simulation<Dim>::volumeAt(PetscInt i) const
 {
-  return std::pow(scene_->spacing() * hAt(i) / h_, Dim);
+  return std::pow(scene_->spacing() * hAt(i) / scene_->nominalSmoothingLength(), Dim);
 }
 
 // Verlet-style lists: migrate, rebuild the halo and the lists only after some particle moved more

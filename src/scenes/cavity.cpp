@@ -9,6 +9,12 @@
 
 namespace gfdmix {
 
+namespace {
+// The stretching map X(s) = s - a sin(2 pi s) / (2 pi) of -stretch and its slope X'(s).
+double StretchMap(double s, double a) { return s - a * std::sin(2 * M_PI * s) / (2 * M_PI); }
+double StretchSlope(double s, double a) { return 1 - a * std::cos(2 * M_PI * s); }
+} // namespace
+
 // Uniform number in [0, 1) from (id, salt): splitmix64.
 static double Hash01(std::uint64_t id, std::uint64_t salt)
 {
@@ -56,6 +62,19 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
     refineLid_ = region == 1;
   }
   PetscCall(GfdOptionsRangeReal("-refine_h_ramp", "Depth (in parent spacings) over which a refined level's h falls from the parent's to its own (0: h jumps 2:1 at the level's edge)", &hRamp_, 0, Bound::Closed, 8, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-stretch", "Stretched cloud: each coordinate s of the uniform cloud mapped to s - a sin(2 pi s) / (2 pi), spacing (1 - a) dx at the walls, (1 + a) dx mid-cavity (0: uniform; needs -eulerian)", &stretch_, 0, Bound::Closed, 0.6, Bound::Closed, nullptr));
+  PetscCheck(stretch_ == 0 || levels_ == 0, comm, PETSC_ERR_ARG_INCOMP, "Options -stretch %g and -refine_levels %" PetscInt_FMT ": a cloud is either stretched or graded in levels", (double)stretch_, levels_);
+  {
+    // Enough layers that every first-row fluid particle sees a full support radius 3h: the uniform
+    // cloud's reach 3h - dx/2, in the stretched rings X(k dx) behind the wall.
+    const double   s0    = 0.5 * dx_;
+    const double   reach = kKernelSupport * hFactor_ * dx_ * std::sqrt(StretchSlope(s0, stretch_) * (1 + stretch_)) - StretchMap(s0, stretch_);
+    PetscInt       minLayers = 0;
+    while (StretchMap((minLayers + 1) * dx_, stretch_) < reach - 1e-12 * dx_) ++minLayers;
+    minLayers = std::max<PetscInt>(minLayers, 1);
+    layers_   = minLayers;
+    PetscCall(GfdOptionsRangeInt("-dummy_layers", "Dummy layers outside the wall line, each dx deep (default and least: enough for a full support at the first fluid row)", &layers_, minLayers, 16, nullptr));
+  }
   PetscOptionsEnd();
   PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
   if (mixture_ || help) PetscCall(mix_.setFromOptions(comm));
@@ -70,9 +89,6 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
   const double cells = refineRadius_ / dx_;
   PetscCheck(levels_ == 0 || (std::abs(cells - std::round(cells)) < 1e-9 && cells >= 0.5), comm, PETSC_ERR_ARG_OUTOFRANGE,
              "Option -refine_radius = %g: must be a positive multiple of -dx %g", (double)refineRadius_, (double)dx_);
-  // Enough layers that a fluid particle dx/2 from the wall sees a full support radius 3h.
-  layers_ = static_cast<PetscInt>(std::ceil(kKernelSupport * hFactor_ - 0.5)) - 1;
-  layers_ = std::max<PetscInt>(layers_, 1);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -111,7 +127,7 @@ PetscErrorCode CavityScene::registerFields(ParticleSet<2> &ps)
   PetscCall(ps.registerField("normal", 2, false, &normal_));
   PetscCall(ps.registerField("wall_layer", 1, false, &layer_));
   ps.field(normal_).constant = ps.field(layer_).constant = true;
-  if (levels_ > 0) {
+  if (levels_ > 0 || stretch_ > 0) {
     PetscCall(ps.registerField("smoothing_length", 1, true, &hField_));
     ps.field(hField_).constant = true;
   }
@@ -147,6 +163,21 @@ double CavityScene::levelSmoothingLength(const Point<2> &x, int level) const
   return own * (1 + std::clamp(1 - depth / (hRamp_ * parentSpacing), 0.0, 1.0));
 }
 
+// The stretched cloud's map of the lattice point x. X is odd and X(1 + s) = 1 + X(s), so the walls
+// stay at 0 and 1 and the dummies stay the mirror images of lattice nodes inside.
+Point<2> CavityScene::stretched(const Point<2> &x) const
+{
+  if (stretch_ <= 0) return x;
+  return Point<2>(StretchMap(x[0], stretch_), StretchMap(x[1], stretch_));
+}
+
+// h on the stretched cloud: h_factor times the geometric mean of the two local spacings, so that
+// h^2 / h_factor^2 is the particle's cell area.
+double CavityScene::stretchedSmoothingLength(const Point<2> &x) const
+{
+  return hFactor_ * dx_ * std::sqrt(StretchSlope(x[0], stretch_) * StretchSlope(x[1], stretch_));
+}
+
 // Fluid particles of one level: the cells (i + 1/2, j + 1/2) dx/2^l whose centre has that level.
 void CavityScene::addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const
 {
@@ -160,8 +191,8 @@ void CavityScene::addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, in
       if (g % size != rank) continue;
       // Deterministic in gid, so every rank count builds the same cloud.
       const double jx = jitter_ * (2 * Hash01(g, 1) - 1), jy = jitter_ * (2 * Hash01(g, 2) - 1);
-      const PetscInt p = ps.addOwned(Point<2>((i + 0.5 + jx) * d, (j + 0.5 + jy) * d), g, Kind::Fluid);
-      if (hField_ >= 0) ps.data(hField_)[p] = levelSmoothingLength(c, level);
+      const PetscInt p = ps.addOwned(stretched(Point<2>((i + 0.5 + jx) * d, (j + 0.5 + jy) * d)), g, Kind::Fluid);
+      if (hField_ >= 0) ps.data(hField_)[p] = stretch_ > 0 ? stretchedSmoothingLength(c) : levelSmoothingLength(c, level);
     }
 }
 
@@ -180,7 +211,7 @@ void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid,
       if (pinned_ < 0) pinned_ = g; // the bottom-left outer corner dummy
       if (g % size != rank) continue;
       const bool     onWall = i >= 0 && i <= nl && j >= 0 && j <= nl;
-      const PetscInt p      = ps.addOwned(x, g, onWall ? Kind::Wall : Kind::Dummy);
+      const PetscInt p      = ps.addOwned(stretched(x), g, onWall ? Kind::Wall : Kind::Dummy);
       // The lid and the dummies above it move; the lid's end points and the corner blocks above
       // y = 1 belong to the side walls unless -lid_corners moving.
       const bool lid           = j >= nl && (movingCorners_ || (i > 0 && i < nl));
@@ -194,7 +225,7 @@ void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid,
       ps.data(layer_)[p]          = k == depth ? layers_ : std::min(layers_ - 1, (k + f - 1) / f);
       ps.data(normal_)[2 * p]     = nrm[0];
       ps.data(normal_)[2 * p + 1] = nrm[1];
-      if (hField_ >= 0) ps.data(hField_)[p] = levelSmoothingLength(x, level);
+      if (hField_ >= 0) ps.data(hField_)[p] = stretch_ > 0 ? stretchedSmoothingLength(x) : levelSmoothingLength(x, level);
     }
 }
 
@@ -268,6 +299,8 @@ PetscErrorCode CavityScene::view(MPI_Comm comm) const
                               " wall layer + %" PetscInt_FMT " dummy layers, nu = %g, %s lid\n",
                         mixture_ ? "mixture; Re and nu of the mixed state" : "single phase", 1.0 / nu, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, nu,
                         regularised_ ? "regularised" : "uniform"));
+  if (stretch_ > 0)
+    PetscCall(PetscPrintf(comm, "Stretched cloud: a = %g, spacing %g dx at the walls to %g dx mid-cavity, h = h_factor sqrt(local cell area)\n", (double)stretch_, 1 - (double)stretch_, 1 + (double)stretch_));
   if (levels_ > 0)
     PetscCall(PetscPrintf(comm, "Graded cloud: %" PetscInt_FMT " level(s) %s, spacing dx/2^l within %g/2^(l-1) of %s, finest dx/%d\n", levels_,
                           refineLid_ ? "below the lid" : "around the lid ends", (double)refineRadius_, refineLid_ ? "it" : "them (Chebyshev distance)", 1 << levels_));

@@ -66,6 +66,28 @@ TEST(CavityRun, DistributedEqualsSerialWithHybridRowsAndCornerSubtraction) { Che
 // A graded cloud on the fixed lattice: per-particle smoothing lengths go to the ghosts, the pruned
 // (unsymmetric) neighbour rows into the PPE's preallocation, and each dummy's own h into the mirror.
 TEST(CavityRun, DistributedEqualsSerialOnAGradedCloud) { CheckDistributedEqualsSerial("-eulerian -refine_levels 2 -refine_radius 0.2"); }
+// One refined level over the whole cavity is the uniform cloud of half the spacing, with dummies as
+// deep as the coarse level's: the graded path (per-particle h, pruned rows, per-dummy mirror, level
+// ordering of the ids) must reproduce the uniform path run with the same dummy depth.
+TEST(CavityRun, OneLevelEverywhereEqualsTheUniformHalfSpacingCloud)
+{
+  int rank;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  const PetscInt      steps = 20;
+  std::vector<double> graded, uniform;
+  StepReport          rg, ru;
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &graded, &rg, "-eulerian -refine_levels 1 -refine_region lid -refine_radius 1.1"), 0);
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &uniform, &ru, "-eulerian -dx 0.025 -dummy_layers 4"), 0);
+  if (rank != 0) return;
+  ASSERT_EQ(graded.size(), uniform.size()) << "the same 40 x 40 fluid particles";
+  double diff = 0, umax = 0;
+  for (size_t k = 0; k < graded.size(); ++k) diff = std::max(diff, std::abs(graded[k] - uniform[k]));
+  for (size_t k = 3; k < uniform.size(); k += 6) umax = std::max(umax, std::abs(uniform[k]));
+  std::printf("max |one level everywhere - uniform dx/2| over gids, positions, velocities, pressures after %d steps: %.3e (max |u| %.3f)\n", (int)steps, diff, umax);
+  EXPECT_GT(umax, 0.1) << "the flow has started";
+  EXPECT_LT(diff, 1e-9) << "round-off only: KSP rtol is 1e-12";
+}
+
 // The old pressure is carried, shifted and migrated with the particles.
 TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 

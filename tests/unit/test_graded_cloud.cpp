@@ -128,11 +128,11 @@ TEST(GradedCloud, OperatorsAreExactWithARampedH) { CheckOperatorsExactAcrossLeve
 
 // A dummy's mirrored value is 2 u_w - u(x_m), with u(x_m) a linear MLS fit: exact for a linear
 // field whatever the dummy's level, provided each fit uses the dummy's own support.
-TEST(GradedCloud, MirrorFitIsExactForLinearFields)
+void CheckMirrorFitExact(const char *opts)
 {
   test::CavityCloud c;
   WallMirror<2>     mirror;
-  ASSERT_EQ(BuildGraded(c, &mirror), 0);
+  ASSERT_EQ(BuildGraded(c, &mirror, opts), 0);
   const int vel = c.ps.fieldIndex("velocity");
   ASSERT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, c.ps, vel, c.scene.smoothingLength(), c.hField()), 0);
   auto f = [](const Point<2> &x) { return Point<2>(0.3 + 1.1 * x[0] - 0.6 * x[1], -0.2 + 0.4 * x[0] + 0.9 * x[1]); };
@@ -156,3 +156,41 @@ TEST(GradedCloud, MirrorFitIsExactForLinearFields)
   EXPECT_GT(fineAll, 0);
   EXPECT_LT(errAll, 1e-11);
 }
+
+TEST(GradedCloud, MirrorFitIsExactForLinearFields) { CheckMirrorFitExact(kGraded); }
+
+// The stretched cloud (-stretch a): the same cloud mapped smoothly, with h the geometric mean of
+// the local spacings and anisotropic stencils along the walls.
+const char *kStretched = "-dx 0.05 -stretch 0.3";
+
+// X maps the walls onto themselves and sum_i dx X'((i + 1/2) dx) = 1 exactly (the cosines of a
+// full period sum to 0), so the cells h^2 / h_factor^2 tile the unit square to round-off.
+TEST(StretchedCloud, CellsTileTheCavity)
+{
+  test::CavityCloud c;
+  ASSERT_EQ(BuildGraded(c, nullptr, kStretched), 0);
+  const double *h = c.hField();
+  ASSERT_NE(h, nullptr) << "-stretch registers the smoothing_length field";
+  const double hNominal = c.scene.nominalSmoothingLength(), dx = 0.05;
+  double       loc[4] = {0, 0, 1, 0}, glob[4];
+  for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+    const Point<2> &x = c.ps.x[i];
+    if (isFluid(c.ps.kind[i])) {
+      loc[0] += 1;
+      loc[1] += std::pow(dx * h[i] / hNominal, 2);
+      loc[2] = std::min({loc[2], x[0], x[1], 1 - x[0], 1 - x[1]});
+    } else if (c.ps.kind[i] == static_cast<int>(Kind::Wall)) {
+      loc[3] = std::max(loc[3], std::min({std::abs(x[0]), std::abs(x[1]), std::abs(1 - x[0]), std::abs(1 - x[1])}));
+    }
+  }
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(&loc[2], &glob[2], 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
+  MPI_Allreduce(&loc[3], &glob[3], 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  EXPECT_EQ(glob[0], 400) << "the 20 x 20 fluid particles";
+  EXPECT_NEAR(glob[1], 1.0, 1e-12) << "their cells tile the unit cavity";
+  EXPECT_NEAR(glob[2], 0.5 * dx * (1 - 0.3), 1e-3 * dx) << "first row (1 - a) dx / 2 from the walls";
+  EXPECT_LT(glob[3], 1e-14) << "wall particles on the wall lines";
+}
+
+TEST(StretchedCloud, OperatorsAreExact) { CheckOperatorsExactAcrossLevels(kStretched); }
+TEST(StretchedCloud, MirrorFitIsExactForLinearFields) { CheckMirrorFitExact(kStretched); }

@@ -14,7 +14,8 @@ public:
   Box<2>         domain() const override;
   Box<2>         fluidRegion() const override { return Box<2>(); }
   PetscReal      spacing() const override { return dx_; }
-  PetscReal      smoothingLength() const override { return hFactor_ * dx_; }
+  PetscReal      smoothingLength() const override { return hFactor_ * dx_ * (1 + stretch_); }
+  PetscReal      nominalSmoothingLength() const override { return hFactor_ * dx_; }
   PetscReal      referenceSpeed() const override { return 1.0; }
   std::vector<std::string> termNames() const override;
   TermParameters<2>        termParameters() const override;
@@ -52,6 +53,11 @@ private:
   PetscReal refineRadius_ = 0.2;
   bool      refineLid_    = false; // -refine_region lid: a band below the whole lid instead
   PetscReal hRamp_        = 0;     // -refine_h_ramp
+  // Stretched cloud (-stretch a): every coordinate of the uniform cloud mapped by
+  // X(s) = s - a sin(2 pi s) / (2 pi), spacing (1 - a) dx at the walls and (1 + a) dx mid-cavity.
+  PetscReal stretch_ = 0;
+  Point<2>  stretched(const Point<2> &lattice) const;
+  double    stretchedSmoothingLength(const Point<2> &lattice) const;
   double    refinementDistance(const Point<2> &x) const;
   double    levelSmoothingLength(const Point<2> &x, int level) const;
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1, hField_ = -1;

@@ -28,7 +28,9 @@ public:
   // Region fluid particles must stay in; leaving it stops the run.
   virtual Box<Dim>  fluidRegion() const = 0;
   virtual PetscReal spacing() const = 0;          // initial particle spacing dx
-  virtual PetscReal smoothingLength() const = 0;  // h
+  virtual PetscReal smoothingLength() const = 0;  // h (the largest, on a graded or stretched cloud)
+  // h of a particle whose cell is spacing() wide: h_i / this is the particle's own spacing.
+  virtual PetscReal nominalSmoothingLength() const { return smoothingLength(); }
   virtual PetscReal referenceSpeed() const = 0;   // for the CFL limit (e.g. the lid speed)
   virtual std::vector<std::string> termNames() const = 0;
   virtual TermParameters<Dim>      termParameters() const = 0;
