@@ -88,6 +88,8 @@ TEST(CavityRun, OneLevelEverywhereEqualsTheUniformHalfSpacingCloud)
   EXPECT_LT(diff, 1e-9) << "round-off only: KSP rtol is 1e-12";
 }
 
+// The stretched cloud: h per particle from the local cell, three dummy layers, anisotropic stencils.
+TEST(CavityRun, DistributedEqualsSerialOnAStretchedCloud) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -stretch 0.3"); }
 // The old pressure is carried, shifted and migrated with the particles.
 TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 
