@@ -94,7 +94,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
              (double)opt_.pressureIncrement);
   PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
   PetscCheck(!(opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
-             "-eulerian_convection remesh with -ppe_wall_rhs %s: the wall rows' increment source assumes the step starts from the projected velocity, which the re-sampled one is not (measured: 32 %% off Botella at Re = 1000); use -ppe_wall_rhs velocity",
+             "-eulerian_convection remesh with -ppe_wall_rhs %s: measured 32 %% off Botella at Re = 1000, dx = 0.05 (35 %% with the increment taken from the last projected velocity; the cause is not known); use -ppe_wall_rhs velocity",
              opt_.wallRhs == 1 ? "increment" : "hybrid");
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
   PetscCall(timeStep_.setFromOptions(comm));
