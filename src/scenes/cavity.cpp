@@ -151,11 +151,14 @@ int CavityScene::refinementLevel(const Point<2> &x) const
   return l;
 }
 
-// h of a level-l particle at x: h_factor dx/2^l, or with -refine_h_ramp w the parent level's h at
-// the level's outer edge, falling linearly to its own over a depth of w parent spacings, so that h
-// does not jump 2:1 across the interface.
-double CavityScene::levelSmoothingLength(const Point<2> &x, int level) const
+// h of the particle at lattice point x of level `level`. Stretched cloud: h_factor times the
+// geometric mean of the two local spacings, so that h^2 / h_factor^2 is the particle's cell area.
+// Graded cloud: h_factor dx/2^l, or with -refine_h_ramp w the parent level's h at the level's outer
+// edge, falling linearly to its own over a depth of w parent spacings, so that h does not jump 2:1
+// across the interface.
+double CavityScene::smoothingLengthAt(const Point<2> &x, int level) const
 {
+  if (stretch_ > 0) return hFactor_ * dx_ * std::sqrt(StretchSlope(x[0], stretch_) * StretchSlope(x[1], stretch_));
   const double own = hFactor_ * dx_ / (1 << level);
   if (level == 0 || hRamp_ <= 0) return own;
   const double depth = refineRadius_ * std::ldexp(1.0, 1 - level) - refinementDistance(x); // inside the level's edge
@@ -169,13 +172,6 @@ Point<2> CavityScene::stretched(const Point<2> &x) const
 {
   if (stretch_ <= 0) return x;
   return Point<2>(StretchMap(x[0], stretch_), StretchMap(x[1], stretch_));
-}
-
-// h on the stretched cloud: h_factor times the geometric mean of the two local spacings, so that
-// h^2 / h_factor^2 is the particle's cell area.
-double CavityScene::stretchedSmoothingLength(const Point<2> &x) const
-{
-  return hFactor_ * dx_ * std::sqrt(StretchSlope(x[0], stretch_) * StretchSlope(x[1], stretch_));
 }
 
 // Fluid particles of one level: the cells (i + 1/2, j + 1/2) dx/2^l whose centre has that level.
@@ -192,7 +188,7 @@ void CavityScene::addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, in
       // Deterministic in gid, so every rank count builds the same cloud.
       const double jx = jitter_ * (2 * Hash01(g, 1) - 1), jy = jitter_ * (2 * Hash01(g, 2) - 1);
       const PetscInt p = ps.addOwned(stretched(Point<2>((i + 0.5 + jx) * d, (j + 0.5 + jy) * d)), g, Kind::Fluid);
-      if (hField_ >= 0) ps.data(hField_)[p] = stretch_ > 0 ? stretchedSmoothingLength(c) : levelSmoothingLength(c, level);
+      if (hField_ >= 0) ps.data(hField_)[p] = smoothingLengthAt(c, level);
     }
 }
 
@@ -211,11 +207,12 @@ void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid,
       if (pinned_ < 0) pinned_ = g; // the bottom-left outer corner dummy
       if (g % size != rank) continue;
       const bool     onWall = i >= 0 && i <= nl && j >= 0 && j <= nl;
-      const PetscInt p      = ps.addOwned(stretched(x), g, onWall ? Kind::Wall : Kind::Dummy);
+      const Point<2> xs     = stretched(x);
+      const PetscInt p      = ps.addOwned(xs, g, onWall ? Kind::Wall : Kind::Dummy);
       // The lid and the dummies above it move; the lid's end points and the corner blocks above
       // y = 1 belong to the side walls unless -lid_corners moving.
       const bool lid           = j >= nl && (movingCorners_ || (i > 0 && i < nl));
-      ps.data(vel_)[2 * p]     = lid ? lidSpeed(x[0]) : 0.0;
+      ps.data(vel_)[2 * p]     = lid ? lidSpeed(xs[0]) : 0.0;
       ps.data(vel_)[2 * p + 1] = 0.0;
       Point<2> nrm(i < 0 ? -1.0 : (i > nl ? 1.0 : 0.0), j < 0 ? -1.0 : (j > nl ? 1.0 : 0.0));
       if (nrm.norm() > 0) nrm.normalize();
@@ -225,7 +222,7 @@ void CavityScene::addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid,
       ps.data(layer_)[p]          = k == depth ? layers_ : std::min(layers_ - 1, (k + f - 1) / f);
       ps.data(normal_)[2 * p]     = nrm[0];
       ps.data(normal_)[2 * p + 1] = nrm[1];
-      if (hField_ >= 0) ps.data(hField_)[p] = stretch_ > 0 ? stretchedSmoothingLength(x) : levelSmoothingLength(x, level);
+      if (hField_ >= 0) ps.data(hField_)[p] = smoothingLengthAt(x, level);
     }
 }
 

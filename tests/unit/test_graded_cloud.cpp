@@ -194,3 +194,24 @@ TEST(StretchedCloud, CellsTileTheCavity)
 
 TEST(StretchedCloud, OperatorsAreExact) { CheckOperatorsExactAcrossLevels(kStretched); }
 TEST(StretchedCloud, MirrorFitIsExactForLinearFields) { CheckMirrorFitExact(kStretched); }
+
+// The lid's prescribed velocity belongs to where the lid particle is, not to its lattice node:
+// the regularised lid 16 x^2 (1 - x)^2 at the stretched position.
+TEST(StretchedCloud, LidVelocityAtTheStretchedPosition)
+{
+  test::CavityCloud c;
+  ASSERT_EQ(BuildGraded(c, nullptr, "-dx 0.05 -stretch 0.3 -lid_profile regularised"), 0);
+  const double *u   = c.ps.data(c.ps.fieldIndex("velocity"));
+  double        err = 0, errAll;
+  long          lid = 0, lidAll;
+  for (PetscInt i = 0; i < c.ps.numOwned(); ++i) {
+    const Point<2> &x = c.ps.x[i];
+    if (c.ps.kind[i] != static_cast<int>(Kind::Wall) || std::abs(x[1] - 1) > 1e-12 || x[0] <= 0 || x[0] >= 1) continue;
+    err = std::max(err, std::abs(u[2 * i] - 16 * x[0] * x[0] * (1 - x[0]) * (1 - x[0])));
+    ++lid;
+  }
+  MPI_Allreduce(&err, &errAll, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(&lid, &lidAll, 1, MPI_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_EQ(lidAll, 19) << "the lid's interior wall particles";
+  EXPECT_LT(errAll, 1e-14);
+}

@@ -57,9 +57,8 @@ private:
   // X(s) = s - a sin(2 pi s) / (2 pi), spacing (1 - a) dx at the walls and (1 + a) dx mid-cavity.
   PetscReal stretch_ = 0;
   Point<2>  stretched(const Point<2> &lattice) const;
-  double    stretchedSmoothingLength(const Point<2> &lattice) const;
   double    refinementDistance(const Point<2> &x) const;
-  double    levelSmoothingLength(const Point<2> &x, int level) const;
+  double    smoothingLengthAt(const Point<2> &lattice, int level) const;
   int       vel_ = -1, p_ = -1, normal_ = -1, layer_ = -1, hField_ = -1;
   void      addFluidLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size) const;
   void      addBoundaryLevel(ParticleSet<2> &ps, int level, PetscInt *gid, int rank, int size);
