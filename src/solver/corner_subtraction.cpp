@@ -117,10 +117,12 @@ void CornerSubtraction<Dim>::removeFrom(const ParticleSet<Dim> &ps, const Scene<
 }
 
 template <int Dim>
-void CornerSubtraction<Dim>::restoreTo(const ParticleSet<Dim> &ps, const Scene<Dim> &scene, double *u) const
+void CornerSubtraction<Dim>::restoreTo(const ParticleSet<Dim> &ps, const Scene<Dim> &scene, double *u, const double *offset) const
 {
   for (PetscInt i = 0; i < ps.numTotal(); ++i) {
-    const Point<Dim> v = i < ps.numOwned() && isFluid(ps.kind[i]) ? value(scene, ps.x[i]) : Point<Dim>(&removed_[i * Dim]);
+    const bool fluid = i < ps.numOwned() && isFluid(ps.kind[i]);
+    const Point<Dim> x = fluid && offset ? Point<Dim>(ps.x[i] + Point<Dim>(&offset[i * Dim])) : ps.x[i];
+    const Point<Dim> v = fluid ? value(scene, x) : Point<Dim>(&removed_[i * Dim]);
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] += v[d];
   }
 }

@@ -4,13 +4,13 @@
 namespace gfdmix {
 
 template <int Dim>
-void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, std::vector<double> &dr, std::vector<double> &work)
+void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, const double *a, std::vector<double> &dr, std::vector<double> &work)
 {
   const PetscInt n = ps.numOwned();
   dr.assign(static_cast<size_t>(n) * Dim, 0.0);
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps.kind[i]))
-      for (int d = 0; d < Dim; ++d) dr[i * Dim + d] = -dt * u[i * Dim + d];
+      for (int d = 0; d < Dim; ++d) dr[i * Dim + d] = -dt * (a ? a : u)[i * Dim + d];
   work.resize(static_cast<size_t>(n) * Dim);
   GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, dr.data(), work.data());
   for (PetscInt i = 0; limit && i < n; ++i) { // all ranges from the old u, before any is overwritten
@@ -24,7 +24,7 @@ void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscRe
       for (int d = 0; d < Dim; ++d) u[i * Dim + d] = work[i * Dim + d];
 }
 
-template void RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, double *, std::vector<double> &, std::vector<double> &);
-template void RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, double *, std::vector<double> &, std::vector<double> &);
+template void RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template void RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
 
 } // namespace gfdmix

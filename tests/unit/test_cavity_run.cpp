@@ -208,6 +208,9 @@ TEST(CavityRun, GravityIsHydrostaticWithHybridRowsAndSubtraction) { CheckGravity
 // The remeshed convection on fixed particles with every piece that crosses ranks: the re-sampled
 // velocities read the ghosts' fit neighbours, and the graded cloud its own h per particle.
 TEST(CavityRun, DistributedEqualsSerialWithRemeshOnAGradedCloud) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -refine_levels 1"); }
+// With the subtraction the fit re-samples the smooth part, and the corner flow is added back at each
+// departure point, which lies off the particle.
+TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction"); }
 
 // On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at
 // t = 1.75 next to the downstream lid end, docs/cavity_results.md); the remeshed convection must

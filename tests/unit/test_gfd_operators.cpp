@@ -3,6 +3,7 @@
 #include "test_clouds.hpp"
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/gfd/polynomial_refit.hpp>
+#include <gfdmix/solver/remesh.hpp>
 #include <gtest/gtest.h>
 
 using namespace gfdmix;
@@ -153,6 +154,33 @@ void CheckRefit()
 }
 
 } // namespace
+
+// The remeshed step re-samples u at the departure points x - dt a of the advecting velocity a when
+// one is given (the corner subtraction advects the smooth part with the full velocity): exact for a
+// quadratic u on a jittered cloud, whose own values would put the departure points elsewhere.
+TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 20, 0.2, 2), 0);
+  auto f = [](const Point<2> &x, int d) { return d == 0 ? 0.3 + x[0] * x[1] - 0.5 * x[1] * x[1] : -0.2 + 0.7 * x[0] * x[0] + 0.4 * x[1]; };
+  const PetscInt      n = c.ps.numOwned();
+  const double        dt = 0.4 * c.h;
+  std::vector<double> u(2 * c.ps.numTotal()), a(2 * n), dr, work;
+  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
+    for (int d = 0; d < 2; ++d) u[2 * i + d] = f(c.ps.x[i], d);
+  for (PetscInt i = 0; i < n; ++i) {
+    a[2 * i]     = 1.0 - u[2 * i]; // not u: the test fails if the departure points use u
+    a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
+  }
+  RemeshVelocity(c.ps, c.st, dt, false, u.data(), a.data(), dr, work);
+  for (PetscInt i = 0; i < n; ++i) {
+    const Point<2> xd = c.ps.x[i] - dt * Point<2>(a[2 * i], a[2 * i + 1]);
+    for (int d = 0; d < 2; ++d) {
+      ASSERT_NEAR(dr[2 * i + d], xd[d] - c.ps.x[i][d], 1e-15);
+      ASSERT_NEAR(u[2 * i + d], f(xd, d), 1e-11) << "particle " << c.ps.gid[i] << " component " << d;
+    }
+  }
+}
 
 TEST(GfdOperators, RefitExactForCubics2D) { CheckRefit<2>(); }
 TEST(GfdOperators, RefitExactForCubics3D) { CheckRefit<3>(); }

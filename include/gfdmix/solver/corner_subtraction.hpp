@@ -39,9 +39,10 @@ public:
 
   // Around the shifting's Taylor correction: removeFrom subtracts chi u_s (at the current positions;
   // r on dummies) from u on owned and ghost particles, restoreTo adds chi u_s back at the fluid
-  // particles' new positions and the removed values elsewhere.
+  // particles' new positions (their positions plus offset, if given: the remeshed step's departure
+  // points) and the removed values elsewhere.
   void removeFrom(const ParticleSet<Dim> &ps, const Scene<Dim> &scene, double *u);
-  void restoreTo(const ParticleSet<Dim> &ps, const Scene<Dim> &scene, double *u) const;
+  void restoreTo(const ParticleSet<Dim> &ps, const Scene<Dim> &scene, double *u, const double *offset = nullptr) const;
 
 private:
   // chi and its first two derivatives in rho.

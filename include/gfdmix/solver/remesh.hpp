@@ -11,8 +11,9 @@ namespace gfdmix {
 // Re-samples the fluid entries of u (Dim per particle, owned and ghosts, ghosts current) in place,
 // each particle with its own h (st.hOf). With limit, each component is clipped to the range of the
 // particle and its neighbours within 1.5 h_i of the departure point (quasi-monotone: the fit
-// overshoots next to the lid-end velocity jumps). dr and work are scratch.
+// overshoots next to the lid-end velocity jumps). The departure points x - dt a take the advecting
+// velocity a (u itself if null); dr returns their offsets -dt a, work is scratch.
 template <int Dim>
-void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, std::vector<double> &dr, std::vector<double> &work);
+void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, const double *a, std::vector<double> &dr, std::vector<double> &work);
 
 } // namespace gfdmix
