@@ -13,7 +13,8 @@
 // takes r at the particle's new position. r does not depend on u: the step's linear
 // map, and so its frozen-particle spectrum, is unchanged; only its forcing is.
 // The solver's "pressure" field then holds q, the regular part. Constant viscosity (one phase); in the
-// -eulerian diagnostic frame the convective term is not split.
+// -eulerian diagnostic frame the central convective term is not split; the remeshed one is (the fit
+// re-samples w, and chi u_s is taken at the departure point).
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
