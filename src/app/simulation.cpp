@@ -551,12 +551,13 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
   PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
   // With the subtraction the fit re-samples the smooth part only, and the corner flow is taken at
   // the departure point exactly: u(x) = u_r(x_d) + chi u_s(x_d).
-  std::vector<double> full;
+  const double *advecting = nullptr; // u itself
   if (corner_.active()) {
-    full.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
+    advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
+    advecting = advect_.data();
     corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
   }
-  RemeshVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), full.empty() ? nullptr : full.data(), shift_, work_);
+  RemeshVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), advecting, shift_, work_);
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));

@@ -141,7 +141,7 @@ private:
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;
