@@ -23,6 +23,8 @@ set(GFDMIX_BAD_INPUTS
   "solid_fraction_too_high|-mixture -alpha_right 0.7|-alpha_right 0.7: each must lie in"
   "negative_density|-mixture -rho_s -1|Option -rho_s = -1"
   "unknown_solid_scheme|-mixture -mix_scheme upwind|upwind"
+  "lid_ramp_too_wide|-lid_profile ramped -lid_ramp 0.7|Option -lid_ramp = 0.7"
+  "ramped_lid_moving_corners|-lid_profile ramped -lid_corners_moving|Options -lid_profile ramped and -lid_corners_moving"
   "mixture_with_subtraction|-mixture -singular_subtraction|-singular_subtraction is single-phase only"
   "bad_gravity|-gravity 1,2,3|-gravity takes 2 components"
   "gravity_with_pressure_increment|-gravity 0,-9.81 -pressure_increment 0.5|its hydrostatic part belongs to the old positions"

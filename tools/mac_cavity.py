@@ -29,11 +29,23 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cavity_centerlines  # noqa: E402  (reference tables and the error measure)
 
 
+LIDS = ("uniform", "regularised", "ramped")
+
+
+def lid_speed(x, lid, ramp=0.1):
+    """The lid velocity of gfdmix -lid_profile LID (-lid_ramp RAMP for the ramped lid)."""
+    if lid == "uniform":
+        return np.ones_like(x)
+    if lid == "regularised":
+        return 16 * x ** 2 * (1 - x) ** 2
+    t = np.clip(np.minimum(x, 1 - x) / ramp, 0.0, 1.0)
+    return t ** 3 * (10 - 15 * t + 6 * t ** 2)
+
+
 class MacCavity:
-    def __init__(self, n, re, lid="uniform"):
+    def __init__(self, n, re, lid="uniform", ramp=0.1):
         self.n, self.nu, self.h = n, 1.0 / re, 1.0 / n
-        x = np.arange(n + 1) * self.h  # the u faces along the lid
-        self.lid = np.ones(n + 1) if lid == "uniform" else 16 * x ** 2 * (1 - x) ** 2
+        self.lid = lid_speed(np.arange(n + 1) * self.h, lid, ramp)  # at the u faces along the lid
         self.u = np.zeros((n + 1, n))  # u[i, j] at (i h, (j + 1/2) h)
         self.v = np.zeros((n, n + 1))  # v[i, j] at ((i + 1/2) h, j h)
         k = np.arange(n)
@@ -218,9 +230,10 @@ def main(argv=None):
     p.add_argument("--n", type=int, nargs="+", default=[20, 40, 80], help="cells per side (even)")
     p.add_argument("--t_end", type=float, default=200.0)
     p.add_argument("--steady", type=float, default=1e-7, help="stop when max |du| per unit time is below this")
-    p.add_argument("--lid", choices=("uniform", "regularised"), default="uniform",
-                   help="lid velocity: 1, or 16 x^2 (1 - x)^2 (gfdmix -lid_profile regularised); the regularised "
-                        "flow has no published table, so each N is scored against the finest N instead")
+    p.add_argument("--lid", choices=LIDS, default="uniform",
+                   help="lid velocity: 1, 16 x^2 (1 - x)^2 or 1 with C2 ramps at the ends (gfdmix -lid_profile); the "
+                        "smooth lids have no published table, so each N is scored against the finest N instead")
+    p.add_argument("--lid_ramp", type=float, default=0.1, help="ramp width of --lid ramped (gfdmix -lid_ramp)")
     p.add_argument("--md", type=Path, help="write the table as Markdown here")
     p.add_argument("--compare", nargs="*", default=[], help="gfdmix output folders to compare with the last (finest) MAC solution")
     p.add_argument("--time", type=float, help="with --compare: the gfdmix snapshot nearest this time (default: the last)")
@@ -228,7 +241,8 @@ def main(argv=None):
     p.add_argument("--load", type=Path, help="take the finest solution from a --save file instead of running it")
     a = p.parse_args(argv)
     refs = ("Ghia", "Botella") if a.re == 1000 else ("Ghia",)
-    if a.lid == "regularised":
+    smooth = a.lid != "uniform"
+    if smooth:
         refs = (f"MAC N = {max(a.n)}",)
     out = [f"MAC staggered grid, second-order central, Re = {a.re}, {a.lid} lid: centre-line max error / range of the reference",
            "", "| N (dx = 1/N) | t reached | dt | wall [s] | " + " | ".join(f"{r} u | {r} v" for r in refs) + " |"]
@@ -237,7 +251,7 @@ def main(argv=None):
     for n in sorted(a.n):
         if n % 2:
             raise SystemExit(f"--n {n}: the centre lines must be grid lines, so N must be even")
-        s = MacCavity(n, a.re, a.lid)
+        s = MacCavity(n, a.re, a.lid, a.lid_ramp)
         start = time.time()
         if a.load and n == max(a.n):
             t, dt = s.load(a.load)
@@ -248,7 +262,7 @@ def main(argv=None):
         solved[-1][0].save(a.save, solved[-1][1], solved[-1][2])
     finest = solved[-1][0]
     for s, t, dt, wall in solved:
-        if a.lid == "regularised":
+        if smooth:
             res = {"finest": against(s, finest, a.re)}
         else:
             res = score(s, a.re)
@@ -258,7 +272,7 @@ def main(argv=None):
         out.append(f"| {s.n} ({1.0 / s.n:g}) | {t:.1f} | {dt:.2e} | {wall:.0f} | " + " | ".join(cells) + " |")
         print(out[-1], flush=True)
     for d in a.compare:
-        compare_run(finest, a.re, d, own_range=a.lid == "regularised", time=a.time)
+        compare_run(finest, a.re, d, own_range=smooth, time=a.time)
     text = "\n".join(out) + "\n"
     if a.md:
         a.md.write_text(text)

@@ -23,9 +23,9 @@ import mac_cavity  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 
-def load_mac(path, re, lid):
+def load_mac(path, re, lid, ramp):
     n = int(np.load(path)["u"].shape[1])  # u is (N + 1) x N: N cells in y
-    solver = mac_cavity.MacCavity(n, re, lid)
+    solver = mac_cavity.MacCavity(n, re, lid, ramp)
     solver.load(path)
     return solver
 
@@ -71,11 +71,12 @@ def main(argv=None):
     p.add_argument("coarse", type=Path, help="MAC solution on N cells (tools/mac_cavity.py --save)")
     p.add_argument("fine", type=Path, help="MAC solution on 2N cells")
     p.add_argument("--re", type=int, default=1000, choices=(100, 1000))
-    p.add_argument("--lid", choices=("uniform", "regularised"), default="regularised")
+    p.add_argument("--lid", choices=mac_cavity.LIDS, default="regularised")
+    p.add_argument("--lid_ramp", type=float, default=0.1, help="ramp width of --lid ramped")
     p.add_argument("--runs", nargs="*", default=[], help="gfdmix output folders, each optionally :TIME")
     p.add_argument("--points", action="store_true", help="print the signed difference at every point")
     a = p.parse_args(argv)
-    coarse, fine = load_mac(a.coarse, a.re, a.lid), load_mac(a.fine, a.re, a.lid)
+    coarse, fine = load_mac(a.coarse, a.re, a.lid, a.lid_ramp), load_mac(a.fine, a.re, a.lid, a.lid_ramp)
     ghia = cavity_centerlines.load_references(a.re)["ghia1982"]
     points = {k: np.asarray(ghia[k][0]) for k in ("u", "v")}
     mc, mf, ref = extrapolate(coarse, fine, points)

@@ -46,10 +46,11 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
 
   }
   PetscCall(GfdOptionsRangeReal("-dx", "Initial particle spacing [m] (1/dx must be an integer)", &dx_, 1e-4, Bound::Closed, 0.25, Bound::Closed, nullptr));
-  const char *profiles[] = {"uniform", "regularised"};
-  PetscInt    profile   = regularised_ ? 1 : 0;
-  PetscCall(PetscOptionsEList("-lid_profile", "Lid velocity: uniform (u = 1, the benchmark, singular at the lid ends) or regularised (u = 16 x^2 (1 - x)^2, smooth, no corner singularity)", "gfdmix", profiles, 2, profiles[profile], &profile, nullptr));
-  regularised_ = profile == 1;
+  const char *profiles[] = {"uniform", "regularised", "ramped"};
+  PetscInt    profile   = static_cast<PetscInt>(profile_);
+  PetscCall(PetscOptionsEList("-lid_profile", "Lid velocity: uniform (u = 1, the benchmark, singular at the lid ends), regularised (u = 16 x^2 (1 - x)^2) or ramped (u = 1 but for a C2 ramp from 0 over -lid_ramp at each end); the last two are smooth, with no corner singularity", "gfdmix", profiles, 3, profiles[profile], &profile, nullptr));
+  profile_ = static_cast<LidProfile>(profile);
+  PetscCall(GfdOptionsRangeReal("-lid_ramp", "Width of the ramps of -lid_profile ramped at the two lid ends [m]", &ramp_, 0, Bound::Open, 0.5, Bound::Closed, nullptr));
   PetscCall(PetscOptionsBool("-lid_corners_moving", "The lid's two end points and the corner dummy blocks above y = 1 move with the lid", "gfdmix", movingCorners_, &movingCorners_, nullptr));
   PetscCall(GfdOptionsRangeReal("-jitter", "Random displacement of the initial fluid particles, in units of dx", &jitter_, 0, Bound::Closed, 0.45, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-h_factor", "Smoothing length h in units of dx (support radius 3h)", &hFactor_, 0.8, Bound::Closed, 2.0, Bound::Closed, nullptr));
@@ -76,7 +77,7 @@ PetscErrorCode CavityScene::setFromOptions(MPI_Comm comm)
     PetscCall(GfdOptionsRangeInt("-dummy_layers", "Dummy layers outside the wall line, each dx deep (default and least: enough for a full support at the first fluid row)", &layers_, minLayers, 16, nullptr));
   }
   PetscOptionsEnd();
-  PetscCheck(!(regularised_ && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile regularised and -lid_corners_moving: the regularised lid is at rest at its ends, so its corners cannot move");
+  PetscCheck(!(profile_ != LidProfile::Uniform && movingCorners_), comm, PETSC_ERR_ARG_INCOMP, "Options -lid_profile %s and -lid_corners_moving: that lid is at rest at its ends, so its corners cannot move", profile_ == LidProfile::Regularised ? "regularised" : "ramped");
   if (mixture_ || help) PetscCall(mix_.setFromOptions(comm));
   if (mixture_) {
     const double hi = SolidFraction<2>::kCeiling * mix_.alphaMax;
@@ -247,11 +248,17 @@ PetscErrorCode CavityScene::createParticles(ParticleSet<2> &ps, int rank, int si
 // The regularised lid of Shen (1991), 16 x^2 (1 - x)^2: zero with zero slope at the ends, so the
 // velocity is continuous at the corners and the solution smooth; it isolates the corner singularity
 // from the rest of the discretisation error.
+// The ramped lid keeps the uniform lid's flow but for the ends: u = S(d / w), d the distance to the
+// nearer end, w = -lid_ramp, S = 10 t^3 - 15 t^4 + 6 t^5 (C2 at both ends of the ramp). It separates
+// the singularity from the strength of the flow it drives: the regularised lid drives a vortex with
+// half the kinetic energy.
 double CavityScene::lidSpeed(double x) const
 {
-  if (!regularised_) return 1.0;
+  if (profile_ == LidProfile::Uniform) return 1.0;
   if (x <= 0 || x >= 1) return 0.0;
-  return 16 * x * x * (1 - x) * (1 - x);
+  if (profile_ == LidProfile::Regularised) return 16 * x * x * (1 - x) * (1 - x);
+  const double t = std::min(x, 1 - x) / ramp_;
+  return t >= 1 ? 1.0 : t * t * t * (10 - 15 * t + 6 * t * t);
 }
 
 // Taylor's scraper: Stokes flow in the 90-degree corner between the lid (theta = 0, sliding along
@@ -262,7 +269,7 @@ double CavityScene::lidSpeed(double x) const
 // at the corner, the pressure ~ 1/r; the nearer lid end is taken.
 bool CavityScene::singularFlow(const Point<2> &x, SingularFlow<2> *sf) const
 {
-  if (regularised_) return false;
+  if (profile_ != LidProfile::Uniform) return false;
   const bool   left = x[0] < 0.5;
   const double X = left ? x[0] : 1 - x[0], Y = 1 - x[1], r = std::hypot(X, Y);
   sf->corner = Point<2>(left ? 0.0 : 1.0, 1.0);
@@ -295,7 +302,7 @@ PetscErrorCode CavityScene::view(MPI_Comm comm) const
   PetscCall(PetscPrintf(comm, "Scene cavity (%s): Re = %g, dx = %g (%" PetscInt_FMT " x %" PetscInt_FMT " fluid particles), h = %g dx, %" PetscInt_FMT
                               " wall layer + %" PetscInt_FMT " dummy layers, nu = %g, %s lid\n",
                         mixture_ ? "mixture; Re and nu of the mixed state" : "single phase", 1.0 / nu, (double)dx_, n_, n_, (double)hFactor_, (PetscInt)1, layers_, nu,
-                        regularised_ ? "regularised" : "uniform"));
+                        profile_ == LidProfile::Uniform ? "uniform" : (profile_ == LidProfile::Regularised ? "regularised" : "ramped")));
   if (stretch_ > 0)
     PetscCall(PetscPrintf(comm, "Stretched cloud: a = %g, spacing %g dx at the walls to %g dx mid-cavity, h = h_factor sqrt(local cell area)\n", (double)stretch_, 1 - (double)stretch_, 1 + (double)stretch_));
   if (levels_ > 0)

@@ -1,5 +1,6 @@
 // Lid-driven cavity: unit square, lid y = 1 moving in +x (speed 1, or the regularised profile
-// 16 x^2 (1 - x)^2 with -lid_profile regularised), no-slip walls elsewhere.
+// 16 x^2 (1 - x)^2 with -lid_profile regularised, or 1 with C2 ramps at the ends with -lid_profile
+// ramped), no-slip walls elsewhere.
 // Fluid particles on the lattice (i + 1/2) dx; wall particles on the boundary lines at spacing dx
 // and dummy layers behind them, so every fluid and wall stencil has a full kernel support.
 #pragma once
@@ -45,7 +46,9 @@ private:
   MixtureMaterial mix_;
   PetscReal       alphaLeft_ = 0.0, alphaRight_ = 0.5;
   Point<2>        gravity_ = Point<2>::Zero();
-  bool      regularised_   = false;
+  enum class LidProfile { Uniform, Regularised, Ramped };
+  LidProfile profile_ = LidProfile::Uniform;
+  PetscReal  ramp_    = 0.1; // -lid_ramp
   PetscInt  n_ = 20, layers_ = 2, pinned_ = -1;
   // Graded cloud (-refine_levels L, -refine_radius R): level l in 1..L has spacing dx / 2^l in the
   // squares of half-width R / 2^(l-1) centred on the lid ends.
