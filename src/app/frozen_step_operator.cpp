@@ -1,6 +1,10 @@
 // Frozen-particle step operator: probes the projection (and predictor) with unit velocity fields,
 // for spectral stability checks (method notes section 2b), and one projection of a given field.
+// With -eulerian_convection remesh the whole step also re-samples at the departure points of the
+// velocity held when it is called (frozen, like the particles), without the limiter: the step is
+// then linear in u, and its spectrum is that of the remeshed scheme about that state.
 #include <gfdmix/app/simulation.hpp>
+#include <gfdmix/solver/remesh.hpp>
 
 namespace gfdmix {
 
@@ -13,6 +17,9 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   PetscCall(buildStencils());
   const ParticleSet<Dim> saved = ps_;
   homogeneous_                 = true;
+  const bool remesh            = withTerms && opt_.remesh;
+  if (remesh) advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
+  const std::vector<double> advecting = advect_;
   // State of this rank: fluid velocities, then (with -pressure_increment) every owned pressure.
   std::vector<PetscInt> fluid;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
@@ -40,6 +47,10 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
       PetscCall(subtractOldPressureGradient(dt));
     }
     PetscCall(project(dt));
+    if (remesh) {
+      PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true));
+      RemeshVelocity(ps_, st_, dt, false, ps_.data(vel_), advecting.data(), shift_, work_);
+    }
     std::fill(col.begin(), col.end(), 0.0);
     for (size_t a = 0; a < fluid.size(); ++a)
       for (int d = 0; d < Dim; ++d) col[offset + a * Dim + d] = ps_.data(vel_)[fluid[a] * Dim + d];

@@ -93,9 +93,6 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
              "-pressure_increment %g with -gravity: the old pressure travels with the particles, but its hydrostatic part belongs to the old positions; use -pressure_increment 0",
              (double)opt_.pressureIncrement);
   PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
-  PetscCheck(!(opt_.remesh && opt_.wallRhs > 0), comm, PETSC_ERR_SUP,
-             "-eulerian_convection remesh with -ppe_wall_rhs %s: measured 32 %% off Botella at Re = 1000, dx = 0.05 (35 %% with the increment taken from the last projected velocity; the cause is not known); use -ppe_wall_rhs velocity",
-             opt_.wallRhs == 1 ? "increment" : "hybrid");
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
   PetscCall(timeStep_.setFromOptions(comm));
   PetscCall(shifting_.setFromOptions(comm));
@@ -763,6 +760,11 @@ PetscErrorCode Simulation<Dim>::run()
   const LogEvents *ev;
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
+  // Refused here rather than at set-up, so that the frozen-step spectrum can still be measured.
+  PetscCheck(!(opt_.remesh && opt_.wallRhs > 0), comm_, PETSC_ERR_SUP,
+             "-eulerian_convection remesh with -ppe_wall_rhs %s: that step is linearly unstable under the lid (frozen-particle spectral radius 1.002 at Re = 1000, dx = 0.1, CFL 0.2, "
+             "test DISABLED_ProjectionSpectrumRemeshed.IncrementRows; 32 %% off Botella at dx = 0.05 with the limiter); use -ppe_wall_rhs velocity",
+             opt_.wallRhs == 1 ? "increment" : "hybrid");
   wallStart_  = MPI_Wtime();
   // Output times stay multiples of the interval across a restart.
   nextOutput_ = (std::floor(t_ / opt_.outputInterval * (1 + 1e-12)) + 1) * opt_.outputInterval;

@@ -45,12 +45,13 @@ Radii Measure(const char *options, PetscInt steps, PetscReal dt)
 
 } // namespace
 
-// dx = 0.1 keeps the dense eigenproblems small (100 fluid particles, 200 dofs); dt = 0.2 h / U.
-void CheckSet(const char *set, PetscInt steps)
+// dx = 0.1 keeps the dense eigenproblems small (100 fluid particles, 200 dofs); dt = 0.2 h / U
+// unless given.
+void CheckSet(const char *set, PetscInt steps, PetscReal dt = 0.02)
 {
   for (const char *re : {"-re 100", "-re 1000"}) {
     const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 ") + re + " " + set;
-    const Radii       r    = Measure(opts.c_str(), steps, 0.02);
+    const Radii       r    = Measure(opts.c_str(), steps, dt);
     EXPECT_LE(r.S, 1 + 1e-9) << opts;
   }
 }
@@ -106,3 +107,19 @@ TEST(ProjectionSpectrum, FitViscousLaplacianParticlesFromARun) { CheckSet("-visc
 TEST(ProjectionSpectrum, TwoPassesRegularLattice) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature", 0); }
 TEST(DISABLED_ProjectionSpectrumTwoPasses, JitteredCloud) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature -jitter 0.2", 0); }
 TEST(ProjectionSpectrum, TwoPassesParticlesFromARun) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
+
+// The remeshed step on fixed particles (-eulerian -eulerian_convection remesh), linearised about the
+// state of a run (150 steps, t = 3): after the projection, the re-sampling at the departure points
+// of that state's velocity, frozen like the particles. Without its limiter, which is not linear.
+// Stable at CFL 0.2 (rho(S) - 1 = -1.6e-2 / -8.1e-4 at Re = 100 / 1000) and 0.4, but not below at
+// Re = 1000: +3.1e-4 at CFL 0.1, +6.6e-4 at 0.05, a mode in the rows under the lid. As dt falls the
+// re-sampling's second-order term (dt/2) a.H.a, the only damping of the fit's advection, falls with
+// it, and what is left is forward Euler with the fit's gradient, which next to the walls is not
+// skew. So the remeshed step has a smallest stable time step. The increment or hybrid wall rows
+// move it: +2.1e-3 / +1.0e-3 at CFL 0.2 (with the wall-normal curvature, which alone gives +4.3e-4
+// with the velocity rows): run them with --gtest_also_run_disabled_tests.
+TEST(ProjectionSpectrum, RemeshedStepParticlesFromARun) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0", 150); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, SmallTimeStep) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.01); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, IncrementRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs increment -dummy_normal_curvature", 150); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, HybridRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, NormalCurvature) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_normal_curvature", 150); }
