@@ -56,6 +56,12 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
+  {
+    const char *upd[] = {"new", "trapezoid"};
+    PetscInt    k     = opt_.trapezoid ? 1 : 0;
+    PetscCall(PetscOptionsEList("-position_update", "Velocity that moves the particles over a step: the projected new velocity u^{n+1} (the paper) or the trapezoid (u^n + u^{n+1}) / 2, second order in the positions", "gfdmix", upd, 2, upd[k], &k, nullptr));
+    opt_.trapezoid = k == 1 ? PETSC_TRUE : PETSC_FALSE;
+  }
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
   {
     const char *conv[] = {"central", "remesh"};
@@ -92,6 +98,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCheck(!(opt_.pressureIncrement > 0 && gravity_.norm() > 0), comm, PETSC_ERR_SUP,
              "-pressure_increment %g with -gravity: the old pressure travels with the particles, but its hydrostatic part belongs to the old positions; use -pressure_increment 0",
              (double)opt_.pressureIncrement);
+  PetscCheck(!(opt_.eulerian && opt_.trapezoid), comm, PETSC_ERR_ARG_INCOMP, "-position_update trapezoid moves particles, and -eulerian holds them fixed; use -position_update new");
   PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
   PetscCall(timeStep_.setFromOptions(comm));
@@ -561,12 +568,19 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// x += dt u for fluid particles, then shifting with the Taylor correction of the velocity.
+// x += dt u for fluid particles, then shifting with the Taylor correction of the velocity. With
+// the trapezoid, u is the mean of the step's old velocity (kept in good_, same order) and new one.
 template <int Dim>
 PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
 {
   PetscFunctionBeginUser;
   const double  *u = ps_.data(vel_);
+  if (opt_.trapezoid) {
+    const double *uOld = good_.data(vel_);
+    advect_.resize(ps_.numOwned() * Dim);
+    for (PetscInt k = 0; k < ps_.numOwned() * Dim; ++k) advect_[k] = 0.5 * (uOld[k] + u[k]);
+    u = advect_.data();
+  }
   const Box<Dim> fluid = scene_->fluidRegion();
   const double   gap   = opt_.wallGap * scene_->spacing();
   PetscInt       limited = 0;

@@ -93,6 +93,43 @@ TEST(CavityRun, DistributedEqualsSerialOnAStretchedCloud) { CheckDistributedEqua
 // The old pressure is carried, shifted and migrated with the particles.
 TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributedEqualsSerial("-pressure_increment 0.5"); }
 
+// The trapezoid's old velocity is the particle's own across migration between ranks.
+TEST(CavityRun, DistributedEqualsSerialWithTrapezoidPositions) { CheckDistributedEqualsSerial("-position_update trapezoid"); }
+
+// -position_update trapezoid: without shifting, away from the walls' kinematic limit, a step moves
+// each particle by dt (u^n + u^{n+1}) / 2, which differs from the default dt u^{n+1} by dt^2 a / 2.
+TEST(CavityRun, TrapezoidMovesParticlesWithTheMeanVelocity)
+{
+  int rank;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  Simulation<2>       sim;
+  std::vector<double> before, after;
+  ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, "-shift_coeff 0 -position_update trapezoid", 10), 0);
+  ASSERT_EQ(sim.gatherState(&before), 0);
+  ASSERT_EQ(sim.step(), 0);
+  ASSERT_EQ(sim.gatherState(&after), 0);
+  const double dt = sim.lastReport().dt;
+  double       err[2] = {0, 0}; // against the trapezoid, against dt u^{n+1}
+  if (rank == 0) {
+    ASSERT_EQ(before.size(), after.size());
+    for (size_t k = 0; k < before.size(); k += 6) {
+      ASSERT_EQ(before[k], after[k]) << "same gids in the same order";
+      const double x = before[k + 1], y = before[k + 2];
+      if (std::min(std::min(x, 1 - x), std::min(y, 1 - y)) < 0.15) continue;
+      for (int d = 0; d < 2; ++d) {
+        const double moved = after[k + 1 + d] - before[k + 1 + d];
+        err[0] = std::max(err[0], std::abs(moved - 0.5 * dt * (before[k + 3 + d] + after[k + 3 + d])));
+        err[1] = std::max(err[1], std::abs(moved - dt * after[k + 3 + d]));
+      }
+    }
+    std::printf("trapezoid step (dt = %.3e): max |dx - dt (u_old + u_new) / 2| = %.3e, max |dx - dt u_new| = %.3e\n", dt, err[0], err[1]);
+  }
+  MPI_Bcast(err, 2, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  EXPECT_LT(err[0], 1e-14);
+  EXPECT_GT(err[1], 1e-7) << "the velocity changed over the step, so the two updates differ";
+  ASSERT_EQ(sim.destroy(), 0);
+}
+
 TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
 {
   Simulation<2> sim;

@@ -23,6 +23,7 @@ struct RunOptions {
   PetscReal tEnd = 1.0, outputInterval = 1.0, skin = 0.3, steadyTol = 0, wallGap = 0.25, speedLimit = 20;
   PetscInt  maxSteps = -1, monitorInterval = 50, rebalanceInterval = 100, gfdOrder = 1, ppePasses = 1;
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
+  PetscBool trapezoid = PETSC_FALSE; // positions advance with (u^n + u^{n+1}) / 2 instead of u^{n+1}
   PetscBool remesh   = PETSC_FALSE; // with eulerian (refused without): convection by re-sampling the Lagrangian step at the fixed nodes
   PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
   PetscBool viscousFit    = PETSC_FALSE; // viscous Laplacian from the quadratic fit (PPE keeps eq. 13)
