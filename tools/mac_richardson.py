@@ -23,7 +23,7 @@ import mac_cavity  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 
-def load_mac(path, re, lid, ramp):
+def load_mac(path, re, lid, ramp=0.1):
     n = int(np.load(path)["u"].shape[1])  # u is (N + 1) x N: N cells in y
     solver = mac_cavity.MacCavity(n, re, lid, ramp)
     solver.load(path)
