@@ -30,9 +30,10 @@ import cavity_centerlines  # noqa: E402  (reference tables and the error measure
 
 
 LIDS = ("uniform", "regularised", "ramped")
+LID_RAMP = 0.1  # gfdmix's -lid_ramp default
 
 
-def lid_speed(x, lid, ramp=0.1):
+def lid_speed(x, lid, ramp=LID_RAMP):
     """The lid velocity of gfdmix -lid_profile LID (-lid_ramp RAMP for the ramped lid)."""
     if lid == "uniform":
         return np.ones_like(x)
@@ -43,7 +44,7 @@ def lid_speed(x, lid, ramp=0.1):
 
 
 class MacCavity:
-    def __init__(self, n, re, lid="uniform", ramp=0.1):
+    def __init__(self, n, re, lid="uniform", ramp=LID_RAMP):
         self.n, self.nu, self.h = n, 1.0 / re, 1.0 / n
         self.lid = lid_speed(np.arange(n + 1) * self.h, lid, ramp)  # at the u faces along the lid
         self.u = np.zeros((n + 1, n))  # u[i, j] at (i h, (j + 1/2) h)
@@ -233,7 +234,7 @@ def main(argv=None):
     p.add_argument("--lid", choices=LIDS, default="uniform",
                    help="lid velocity: 1, 16 x^2 (1 - x)^2 or 1 with C2 ramps at the ends (gfdmix -lid_profile); the "
                         "smooth lids have no published table, so each N is scored against the finest N instead")
-    p.add_argument("--lid_ramp", type=float, default=0.1, help="ramp width of --lid ramped (gfdmix -lid_ramp)")
+    p.add_argument("--lid_ramp", type=float, default=LID_RAMP, help="ramp width of --lid ramped (gfdmix -lid_ramp)")
     p.add_argument("--md", type=Path, help="write the table as Markdown here")
     p.add_argument("--compare", nargs="*", default=[], help="gfdmix output folders to compare with the last (finest) MAC solution")
     p.add_argument("--time", type=float, help="with --compare: the gfdmix snapshot nearest this time (default: the last)")

@@ -23,7 +23,7 @@ import mac_cavity  # noqa: E402
 import xdmf_reader  # noqa: E402
 
 
-def load_mac(path, re, lid, ramp=0.1):
+def load_mac(path, re, lid, ramp=mac_cavity.LID_RAMP):
     n = int(np.load(path)["u"].shape[1])  # u is (N + 1) x N: N cells in y
     solver = mac_cavity.MacCavity(n, re, lid, ramp)
     solver.load(path)
@@ -72,7 +72,7 @@ def main(argv=None):
     p.add_argument("fine", type=Path, help="MAC solution on 2N cells")
     p.add_argument("--re", type=int, default=1000, choices=(100, 1000))
     p.add_argument("--lid", choices=mac_cavity.LIDS, default="regularised")
-    p.add_argument("--lid_ramp", type=float, default=0.1, help="ramp width of --lid ramped")
+    p.add_argument("--lid_ramp", type=float, default=mac_cavity.LID_RAMP, help="ramp width of --lid ramped")
     p.add_argument("--runs", nargs="*", default=[], help="gfdmix output folders, each optionally :TIME")
     p.add_argument("--points", action="store_true", help="print the signed difference at every point")
     a = p.parse_args(argv)

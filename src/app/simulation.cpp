@@ -576,6 +576,7 @@ PetscErrorCode Simulation<Dim>::advectAndShift(PetscReal dt)
   PetscFunctionBeginUser;
   const double  *u = ps_.data(vel_);
   if (opt_.trapezoid) {
+    PetscCheck(good_.numOwned() == ps_.numOwned(), comm_, PETSC_ERR_PLIB, "the step's start state holds %" PetscInt_FMT " particles, the step %" PetscInt_FMT, good_.numOwned(), ps_.numOwned());
     const double *uOld = good_.data(vel_);
     advect_.resize(ps_.numOwned() * Dim);
     for (PetscInt k = 0; k < ps_.numOwned() * Dim; ++k) advect_[k] = 0.5 * (uOld[k] + u[k]);
