@@ -2,7 +2,7 @@
 """Compare a gfdmix lid-driven cavity run with the Ghia (1982) and Botella & Peyret (1998) centre lines.
 
 Usage:
-    tools/cavity_centerlines.py OUTPUT_DIR [--re 1000] [--time T] [--h H] [--fit {linear,quadratic}]
+    tools/cavity_centerlines.py OUTPUT_DIR [--re 1000] [--time T] [--h H] [--fit {linear,quadratic,cubic}]
                                 [--png FILE] [--table FILE] [--json FILE] [--label TEXT]
 
 Reads `OUTPUT_DIR/gfdmix.xmf` (tools/xdmf_reader.py), takes the snapshot at the last time (or the one
@@ -13,13 +13,16 @@ f(x_j) ~ a0 + a.p(x_j - x) that minimises sum_j W(|x_j - x|, h) (f_j - a0 - a.p(
 quintic kernel of the paper's eq. (8), support 3h (its normalisation constant cancels, so it is left out),
 and p the basis without its constant:
     --fit quadratic (default): p(r) = (rx, ry, rx^2, rx ry, ry^2), exact for quadratic fields;
-    --fit linear:              p(r) = (rx, ry), exact for linear fields.
+    --fit linear:              p(r) = (rx, ry), exact for linear fields;
+    --fit cubic:               the quadratic basis and rx^3, rx^2 ry, rx ry^2, ry^3, exact for cubic fields.
 Offsets are scaled by h so the moment matrix is O(1). The linear fit smooths a profile's curvature over the
 support, which at the coarse spacings costs several per cent of the velocity range on its own
 (docs/interpolation_floor.md); the quadratic fit removes that leading error. Neither needs a particle at the
-sample point. Where the quadratic moment matrix is singular or ill-conditioned (condition number above
-1e10, or fewer than 6 neighbours) the linear fit is used at that point, with a warning on stderr and an entry
-in the JSON's "linear_fallbacks"; a singular linear fit (fewer than 3 non-collinear neighbours) is an error,
+sample point. The cubic fit removes the quadratic's leading (third-derivative) error where the profile bends
+sharply, as in the lid's shear layer; its floor is in docs/interpolation_floor.md as well. Where a moment
+matrix is singular or ill-conditioned (condition number above 1e10, or fewer neighbours than basis
+functions) the next lower fit is used at that point (cubic -> quadratic -> linear), with a warning on stderr
+and an entry in the JSON's "fallbacks" naming the fit used; a singular linear fit (fewer than 3 non-collinear neighbours) is an error,
 never a silent value. Particles used: fluid and wall (kind 0, 1); wall particles carry the wall velocity, so
 the fit sees the boundary condition. Dummy particles (kind 2) are skipped: they hold extrapolated values,
 not the solution. h is the detected fluid spacing sqrt(cavity area / N_fluid) unless --h is given: the
@@ -47,8 +50,9 @@ GHIA_RE = (100, 1000, 3200, 5000, 7500, 10000)
 CORRECTED = {3200, 10000}          # Ghia's printed u tables with a misprint (cases/reference/README.md)
 SUPPORT = 3.0                      # kernel support radius in units of h, eq. (8)
 KINDS_USED = (0, 1)                # fluid, wall; dummies (2) are skipped
-FITS = ("linear", "quadratic")
-BASIS = {"linear": "1, dx, dy", "quadratic": "1, dx, dy, dx^2, dx dy, dy^2"}
+FITS = ("linear", "quadratic", "cubic")          # each fit falls back to the one before it
+BASIS = {"linear": "1, dx, dy", "quadratic": "1, dx, dy, dx^2, dx dy, dy^2",
+         "cubic": "1, dx, dy, dx^2, dx dy, dy^2, dx^3, dx^2 dy, dx dy^2, dy^3"}
 CONDITION_LIMIT = 1e10             # moment matrices worse than this count as singular
 DENSE_POINTS = 201
 
@@ -78,14 +82,15 @@ def mean_spacing(kind, area=1.0):
 
 
 def mls_basis(r, fit):
-    """MLS basis evaluated at the scaled offsets r (n x d); the quadratic one is 2D."""
-    columns = [np.ones(len(r))] + [r[:, i] for i in range(r.shape[1])]
-    if fit == "quadratic":
-        if r.shape[1] != 2:
-            raise ValueError("the quadratic MLS basis is 2D only")
-        columns += [r[:, 0] ** 2, r[:, 0] * r[:, 1], r[:, 1] ** 2]
-    elif fit != "linear":
+    """MLS basis evaluated at the scaled offsets r (n x d); the quadratic and cubic ones are 2D."""
+    if fit not in FITS:
         raise ValueError(f"unknown MLS fit {fit!r}: expected one of {', '.join(FITS)}")
+    columns = [np.ones(len(r))] + [r[:, i] for i in range(r.shape[1])]
+    degree = FITS.index(fit) + 1
+    if degree > 1 and r.shape[1] != 2:
+        raise ValueError(f"the {fit} MLS basis is 2D only")
+    for d in range(2, degree + 1):                 # the monomials rx^(d-k) ry^k of degree d
+        columns += [r[:, 0] ** (d - k) * r[:, 1] ** k for k in range(d + 1)]
     return np.column_stack(columns)
 
 
@@ -104,8 +109,8 @@ def _weighted_fit(r, w, f, fit):
 def mls(points, values, targets, h, fit="quadratic"):
     """MLS reconstruction of `values` (length N) at `targets` (M x d); see module docstring.
 
-    Returns (sampled values, fallbacks): fallbacks lists (target index, condition number of the quadratic
-    moment matrix) for every target where the quadratic fit was singular and the linear one was used.
+    Returns (sampled values, fallbacks): fallbacks lists (target index, condition number of the requested
+    fit's moment matrix, fit used) for every target where a lower fit had to be used.
     """
     out, fallbacks = np.empty(len(targets)), []
     for m, x in enumerate(targets):
@@ -114,9 +119,12 @@ def mls(points, values, targets, h, fit="quadratic"):
         near = q < SUPPORT
         r, w, f = r[near], quintic_kernel(q[near]), values[near]
         value, condition = _weighted_fit(r, w, f, fit)
-        if value is None and fit == "quadratic":
-            fallbacks.append((m, condition))
-            value, _ = _weighted_fit(r, w, f, "linear")
+        used = fit
+        while value is None and used != FITS[0]:
+            used = FITS[FITS.index(used) - 1]
+            value, _ = _weighted_fit(r, w, f, used)
+        if used != fit and value is not None:
+            fallbacks.append((m, condition, used))
         if value is None:
             raise ValueError(f"MLS fit at {x} is singular ({near.sum()} neighbours within {SUPPORT:g}h)")
         out[m] = value
@@ -191,19 +199,20 @@ def compare(snapshot, re, h=None, fit="quadratic"):
     component = {"u": 0, "v": 1}
     record = {"time": snapshot.time, "re": re, "h": h, "h_source": h_source, "support": SUPPORT * h,
               "fit": fit, "fit_basis": BASIS[fit], "condition_limit": CONDITION_LIMIT,
-              "particles_used": int(keep.sum()), "references": {}, "dense": {}, "linear_fallbacks": []}
+              "particles_used": int(keep.sum()), "references": {}, "dense": {}, "fallbacks": []}
 
     def sample(line, coords, where):
         targets = line_points(line, coords)
         sampled, fallbacks = mls(points, velocity[:, component[line]], targets, h, fit)
-        for m, condition in fallbacks:
-            record["linear_fallbacks"].append({"set": where, "line": line, "point": targets[m].tolist(),
-                                               "condition": condition})
+        for m, condition, used in fallbacks:
+            record["fallbacks"].append({"set": where, "line": line, "point": targets[m].tolist(),
+                                        "condition": condition, "used": used})
         if fallbacks:
-            shown = ", ".join(f"({targets[m][0]:.4f}, {targets[m][1]:.4f})" for m, _ in fallbacks[:5])
-            print(f"warning: {where}: quadratic MLS moment matrix singular or ill-conditioned at "
-                  f"{len(fallbacks)} point(s), linear fit used there: {shown}"
-                  f"{', ...' if len(fallbacks) > 5 else ''} (all listed in the JSON's linear_fallbacks)",
+            shown = ", ".join(f"({targets[m][0]:.4f}, {targets[m][1]:.4f}): {used}"
+                              for m, _, used in fallbacks[:5])
+            print(f"warning: {where}: {fit} MLS moment matrix singular or ill-conditioned at "
+                  f"{len(fallbacks)} point(s), a lower fit used there: {shown}"
+                  f"{', ...' if len(fallbacks) > 5 else ''} (all listed in the JSON's fallbacks)",
                   file=sys.stderr)
         return sampled, len(fallbacks)
 
@@ -219,7 +228,7 @@ def compare(snapshot, re, h=None, fit="quadratic"):
             err = line_errors(sampled, values)
             lines[line] = {"coordinate_name": "y" if line == "u" else "x", "coordinate": coords.tolist(),
                            "reference": values.tolist(), "sampled": sampled.tolist(), **err,
-                           "at": float(coords[err["argmax"]]), "linear_fallbacks": n_fallback}
+                           "at": float(coords[err["argmax"]]), "fallbacks": n_fallback}
         worst = max(lines, key=lambda l: lines[l]["max"])
         record["references"][name] = {"short": ref["short"], "citation": ref["citation"], "lines": lines,
                                       "worst_line": worst, "worst_max": lines[worst]["max"]}
@@ -239,10 +248,10 @@ HEADER = ("reference", "line", "max error", "at", "RMS error")
 
 
 def fit_description(record):
-    """E.g. "quadratic MLS fit", with the number of points where it fell back to linear."""
+    """E.g. "quadratic MLS fit", with the number of points where it fell back to a lower fit."""
     text = f"{record['fit']} MLS fit"
-    n = len(record.get("linear_fallbacks", []))
-    return text + (f" (linear at {n} singular point{'s' if n > 1 else ''})" if n else "")
+    n = len(record.get("fallbacks", []))
+    return text + (f" (a lower fit at {n} singular point{'s' if n > 1 else ''})" if n else "")
 
 
 def heading(record):
@@ -314,7 +323,7 @@ def main(argv=None):
     p.add_argument("--time", type=float, help="snapshot time (nearest is taken; default: last)")
     p.add_argument("--h", type=float, help="MLS smoothing length (default: detected mean spacing)")
     p.add_argument("--fit", choices=FITS, default="quadratic",
-                   help="MLS basis: quadratic (default, exact for quadratic fields) or linear")
+                   help="MLS basis: quadratic (default, exact for quadratic fields), linear or cubic")
     p.add_argument("--png", type=Path, help="write the two-panel profile figure here")
     p.add_argument("--table", type=Path, help="write the error table as Markdown here")
     p.add_argument("--json", type=Path, help="write every sampled value and error here")

@@ -106,7 +106,7 @@ def measure(dxs, jitter=0.0):
     out = {}
     for dx in dxs:
         snap = floor_snapshot(dx, jitter)
-        out[dx] = {fit: cc.compare(snap, 1000, fit=fit) for fit in ("linear", "quadratic")}
+        out[dx] = {fit: cc.compare(snap, 1000, fit=fit) for fit in cc.FITS}
     return out
 
 
@@ -120,13 +120,13 @@ def rows(results):
                 e = lines[line]
                 cells += [f"{100 * e['max']:.3f} %", f"{e['coordinate_name']} = {e['at']:.4f}",
                           f"{100 * e['rms']:.3f} %"]
-            cells.append(str(len(record["linear_fallbacks"])))
+            cells.append(str(len(record["fallbacks"])))
             table.append(cells)
     return table
 
 
 HEADER = ("dx", "h", "fit", "u max/range", "at", "u RMS/range", "v max/range", "at", "v RMS/range",
-          "linear fallbacks")
+          "fallbacks to a lower fit")
 
 
 def print_table(results, jitter):
@@ -145,7 +145,7 @@ def command_line(argv):
 def write_markdown(results, jitter, argv, path):
     n_particles = {dx: by_fit["linear"]["particles_used"] for dx, by_fit in results.items()}
     worst = {fit: [by_fit[fit]["references"][REFERENCE]["worst_max"] for by_fit in results.values()]
-             for fit in ("linear", "quadratic")}
+             for fit in cc.FITS}
     text = [
         "# Interpolation floor of the cavity centre-line comparison",
         "",
@@ -186,11 +186,14 @@ def write_markdown(results, jitter, argv, path):
         "may bend more sharply, in particular in the lid shear layer above y = 0.9766.",
         "",
         "The linear fit is exact only for linear fields, so it smooths the profile's curvature over the 3h",
-        "support; the quadratic fit is exact for quadratic fields and removes that leading term. Ratios of the",
-        "larger of the two lines' max floors per halving of dx: "
+        "support; the quadratic fit is exact for quadratic fields and removes that leading term, and the cubic",
+        "fit the next. Ratios of the larger of the two lines' max floors per halving of dx: "
         + "; ".join(f"{fit} " + ", ".join(f"{a / b:.1f}" for a, b in zip(worst[fit], worst[fit][1:]))
-                    for fit in ("linear", "quadratic")) + ".",
-        "`tools/cavity_centerlines.py` uses the quadratic fit by default (`--fit linear` for the old one);",
+                    for fit in cc.FITS) + ".",
+        "The cubic fit does not lower the floor where the scores are decided (the u-line's lid layer at",
+        "dx = 0.025, the v-line's wall jet at 0.05; both are next to a wall, where the support is one-sided;",
+        "why it is worse there was not looked into). `tools/cavity_centerlines.py` uses the quadratic fit by default",
+        "(`--fit linear` for the old one, `--fit cubic` for checks);",
         "quote the floor of the fit and dx used beside every centre-line result (`docs/verification.md`).",
     ]
     Path(path).write_text("\n".join(text) + "\n")

@@ -7,7 +7,7 @@ outside the cavity carrying garbage. Both MLS fits must then reproduce the field
 point, so the reported errors must equal those worked out here by hand from the reference tables.
 On the solver's layout (fluid at (i + 1/2) dx jittered by +-20 %, wall particles on the boundary lines at
 spacing dx) the quadratic fit must reproduce a quadratic field to 1e-10 at every sample point, the wall
-points y = 0, 1 and x = 0, 1 included, and the linear fit a linear one.
+points y = 0, 1 and x = 0, 1 included, the cubic fit a cubic field, and the linear fit a linear one.
 
 Run: /usr/bin/python3 tests/tools/test_cavity_centerlines.py   (exit status 1 if any check fails)
 """
@@ -39,6 +39,8 @@ TOL = 1e-12
 QUADRATIC_TOL = 1e-10
 # u and v = c0 + c1 x + c2 y + c3 x^2 + c4 x y + c5 y^2
 QUADRATIC = {"u": (0.2, -0.7, 0.4, 1.3, -0.9, 2.1), "v": (-0.1, 0.5, -0.8, -1.7, 1.1, 0.6)}
+# cubic parts added to QUADRATIC: d0 x^3 + d1 x^2 y + d2 x y^2 + d3 y^3
+CUBIC = {"u": (1.9, -0.6, 2.4, -3.1), "v": (-1.2, 0.8, -2.6, 1.5)}
 
 
 def _cloud(g, seed):
@@ -74,10 +76,15 @@ def quadratic(c, x, y):
     return c[0] + c[1] * x + c[2] * y + c[3] * x * x + c[4] * x * y + c[5] * y * y
 
 
-def quadratic_velocity(pos, kind):
+def cubic(line, x, y):
+    d = CUBIC[line]
+    return quadratic(QUADRATIC[line], x, y) + d[0] * x ** 3 + d[1] * x * x * y + d[2] * x * y * y + d[3] * y ** 3
+
+
+def quadratic_velocity(pos, kind, field=None):
     x, y = pos[:, 0], pos[:, 1]
-    vel = np.column_stack([quadratic(QUADRATIC["u"], x, y), quadratic(QUADRATIC["v"], x, y),
-                           np.zeros(len(pos))])
+    field = field or (lambda line, x, y: quadratic(QUADRATIC[line], x, y))
+    vel = np.column_stack([field("u", x, y), field("v", x, y), np.zeros(len(pos))])
     vel[kind == 2] = 1e3
     return vel
 
@@ -175,7 +182,7 @@ def test_mls_exact_for_linear_field(folder):
     a, b, c, d = FIELDS[LAST]
     for fit in cc.FITS:
         record = cc.compare(snap, 1000, fit=fit)
-        assert record["fit"] == fit and not record["linear_fallbacks"], (fit, record["linear_fallbacks"])
+        assert record["fit"] == fit and not record["fallbacks"], (fit, record["fallbacks"])
         for line, s, sampled in sample_points(record):
             exact = a + b * s if line == "u" else c + d * s
             worst = np.abs(sampled - exact).max()
@@ -200,7 +207,7 @@ def test_quadratic_exact_for_quadratic_field(_):
     pos, kind = staggered_cloud()
     snap = snapshot_of(pos, kind, quadratic_velocity(pos, kind))
     record = cc.compare(snap, 1000, fit="quadratic")
-    assert not record["linear_fallbacks"], record["linear_fallbacks"]
+    assert not record["fallbacks"], record["fallbacks"]
     checked_walls = set()
     for line, s, sampled in sample_points(record):
         x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
@@ -213,6 +220,33 @@ def test_quadratic_exact_for_quadratic_field(_):
         x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
         worst = max(worst, np.abs(sampled - quadratic(QUADRATIC[line], x, y)).max())
     assert worst > 1e-4, f"linear MLS unexpectedly exact for a quadratic field ({worst:.2e})"
+
+
+def test_cubic_exact_for_cubic_field(_):
+    """Cubic MLS is exact to 1e-9 on the jittered solver layout, wall points included; quadratic is not."""
+    pos, kind = staggered_cloud()
+    snap = snapshot_of(pos, kind, quadratic_velocity(pos, kind, cubic))
+    record = cc.compare(snap, 1000, fit="cubic")
+    assert record["fit"] == "cubic" and not record["fallbacks"], record["fallbacks"]
+    for line, s, sampled in sample_points(record):
+        x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
+        worst = np.abs(sampled - cubic(line, x, y)).max()
+        assert worst < 10 * QUADRATIC_TOL, f"{line}: cubic MLS off by {worst:.2e}"
+    worst = 0.0
+    for line, s, sampled in sample_points(cc.compare(snap, 1000, fit="quadratic")):
+        x, y = (0.5 + 0 * s, s) if line == "u" else (s, 0.5 + 0 * s)
+        worst = max(worst, np.abs(sampled - cubic(line, x, y)).max())
+    assert worst > 1e-5, f"quadratic MLS unexpectedly exact for a cubic field ({worst:.2e})"
+
+
+def test_cubic_falls_back_to_quadratic(_):
+    """Three parallel rows fix a quadratic in y but not a cubic: the quadratic value is used, reported as such."""
+    x = np.linspace(0, 1, 21)
+    rows = np.concatenate([np.column_stack([x, 0 * x + y0]) for y0 in (0.0, 0.05, 0.1)])
+    f = quadratic(QUADRATIC["u"], rows[:, 0], rows[:, 1])
+    value, fallbacks = cc.mls(rows, f, np.array([[0.5, 0.04]]), 0.05, "cubic")
+    assert len(fallbacks) == 1 and fallbacks[0][0] == 0 and fallbacks[0][2] == "quadratic", fallbacks
+    assert abs(value[0] - quadratic(QUADRATIC["u"], 0.5, 0.04)) < QUADRATIC_TOL, value
 
 
 def test_singular_fit_is_an_error(_):
@@ -231,7 +265,7 @@ def test_quadratic_falls_back_to_linear(_):
     rows = np.concatenate([np.column_stack([x, 0 * x]), np.column_stack([x, 0.05 + 0 * x])])
     f = 0.3 + 0.7 * rows[:, 0] - 1.1 * rows[:, 1]
     value, fallbacks = cc.mls(rows, f, np.array([[0.5, 0.02]]), 0.05, "quadratic")
-    assert len(fallbacks) == 1 and fallbacks[0][0] == 0, fallbacks
+    assert len(fallbacks) == 1 and fallbacks[0][0] == 0 and fallbacks[0][2] == "linear", fallbacks
     assert abs(value[0] - (0.3 + 0.35 - 0.022)) < TOL, value
 
 
@@ -247,12 +281,12 @@ def test_fallback_is_recorded(_):
         record = cc.compare(snapshot_of(pos, kind, linear_velocity(pos, kind, FIELDS[LAST])), 100, h=0.05)
     warnings = stderr.getvalue().splitlines()
     assert len(warnings) == 4 and all(w.startswith("warning: ") for w in warnings), warnings
-    assert "ghia1982 u-line" in stderr.getvalue() and "linear fit used there" in stderr.getvalue()
-    fallbacks = record["linear_fallbacks"]
+    assert "ghia1982 u-line" in stderr.getvalue() and "a lower fit used there" in stderr.getvalue()
+    fallbacks = record["fallbacks"]
     assert fallbacks and {f["set"] for f in fallbacks} >= {"dense u-line", "ghia1982 u-line"}, fallbacks
-    n = sum(e["linear_fallbacks"] for e in record["references"]["ghia1982"]["lines"].values())
+    n = sum(e["fallbacks"] for e in record["references"]["ghia1982"]["lines"].values())
     assert n == sum(f["set"].startswith("ghia1982") for f in fallbacks) > 0
-    assert f"linear at {len(fallbacks)} singular points" in cc.heading(record), cc.heading(record)
+    assert f"a lower fit at {len(fallbacks)} singular points" in cc.heading(record), cc.heading(record)
     a, b, c, d = FIELDS[LAST]
     for line, e in record["references"]["ghia1982"]["lines"].items():
         s = np.array(e["coordinate"])
@@ -292,7 +326,7 @@ def test_cli_reports_hand_errors(folder):
     out = folder / "report"
     out.mkdir(exist_ok=True)
     for time, args, fit in ((LAST, [], "quadratic"), (1.0, ["--time", "1.1"], "quadratic"),
-                            (LAST, ["--fit", "linear"], "linear")):
+                            (LAST, ["--fit", "linear"], "linear"), (LAST, ["--fit", "cubic"], "cubic")):
         cmd = [sys.executable, str(ROOT / "tools" / "cavity_centerlines.py"), str(folder), "--re", "1000",
                "--png", str(out / "c.png"), "--table", str(out / "c.md"), "--json", str(out / "c.json"),
                "--label", "synthetic"] + args
@@ -300,7 +334,7 @@ def test_cli_reports_hand_errors(folder):
         assert run.returncode == 0, run.stderr
         record = json.loads((out / "c.json").read_text())
         assert record["time"] == time and record["label"] == "synthetic"
-        assert record["fit"] == fit and record["linear_fallbacks"] == [], (record["fit"], fit)
+        assert record["fit"] == fit and record["fallbacks"] == [], (record["fit"], fit)
         assert f"{fit} MLS fit" in run.stdout.splitlines()[0], run.stdout.splitlines()[0]
         assert f"{fit} MLS fit" in (out / "c.md").read_text()
         assert set(record["references"]) == {"ghia1982", "botella1998"}
