@@ -490,7 +490,10 @@ PetscErrorCode Simulation<Dim>::correctVelocity(PetscReal dt, const GfdOperators
 // -ppe_passes: the projection applied once more to its own result. Because the PPE Laplacian
 // (eq. 13) is not D G, one pass leaves the divergence dt (L - D G) p; the next pass removes its
 // smooth part with the same matrix. Its increment joins the pressure; the acceleration limit keeps
-// the first pass's value.
+// the first pass's value. The dummies keep the mirror of the velocity before the step, as in the
+// first pass, whose near-wall rows read the unmirrored change of the fluid velocity as the wall's
+// normal acceleration; mirroring them again from the corrected velocity was measured worse
+// (docs/cavity_results.md, "Three more variants").
 template <int Dim>
 PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Dim> &op)
 {
