@@ -18,8 +18,8 @@ and p the basis without its constant:
 Offsets are scaled by h so the moment matrix is O(1). The linear fit smooths a profile's curvature over the
 support, which at the coarse spacings costs several per cent of the velocity range on its own
 (docs/interpolation_floor.md); the quadratic fit removes that leading error. Neither needs a particle at the
-sample point. The cubic fit removes the quadratic's leading (third-derivative) error where the profile bends
-sharply, as in the lid's shear layer; its floor is in docs/interpolation_floor.md as well. Where a moment
+sample point. The cubic fit is for checks: next to the walls, where the cavity scores are decided, its floor
+is not lower than the quadratic's (docs/interpolation_floor.md). Where a moment
 matrix is singular or ill-conditioned (condition number above 1e10, or fewer neighbours than basis
 functions) the next lower fit is used at that point (cubic -> quadratic -> linear), with a warning on stderr
 and an entry in the JSON's "fallbacks" naming the fit used; a singular linear fit (fewer than 3 non-collinear neighbours) is an error,

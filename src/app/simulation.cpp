@@ -493,7 +493,7 @@ PetscErrorCode Simulation<Dim>::correctVelocity(PetscReal dt, const GfdOperators
 // the first pass's value. The dummies keep the mirror of the velocity before the step, as in the
 // first pass, whose near-wall rows read the unmirrored change of the fluid velocity as the wall's
 // normal acceleration; mirroring them again from the corrected velocity was measured worse
-// (docs/cavity_results.md, "Three more variants").
+// (docs/cavity_results.md, "Five more variants").
 template <int Dim>
 PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Dim> &op)
 {

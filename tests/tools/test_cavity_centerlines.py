@@ -81,7 +81,8 @@ def cubic(line, x, y):
     return quadratic(QUADRATIC[line], x, y) + d[0] * x ** 3 + d[1] * x * x * y + d[2] * x * y * y + d[3] * y ** 3
 
 
-def quadratic_velocity(pos, kind, field=None):
+def field_velocity(pos, kind, field=None):
+    """(u, v, 0) of field(line, x, y) (default: the QUADRATIC one); dummies get garbage."""
     x, y = pos[:, 0], pos[:, 1]
     field = field or (lambda line, x, y: quadratic(QUADRATIC[line], x, y))
     vel = np.column_stack([field("u", x, y), field("v", x, y), np.zeros(len(pos))])
@@ -205,7 +206,7 @@ def test_linear_exact_on_solver_layout(_):
 def test_quadratic_exact_for_quadratic_field(_):
     """Quadratic MLS is exact to 1e-10 on the jittered solver layout, wall points included; linear is not."""
     pos, kind = staggered_cloud()
-    snap = snapshot_of(pos, kind, quadratic_velocity(pos, kind))
+    snap = snapshot_of(pos, kind, field_velocity(pos, kind))
     record = cc.compare(snap, 1000, fit="quadratic")
     assert not record["fallbacks"], record["fallbacks"]
     checked_walls = set()
@@ -225,7 +226,7 @@ def test_quadratic_exact_for_quadratic_field(_):
 def test_cubic_exact_for_cubic_field(_):
     """Cubic MLS is exact to 1e-9 on the jittered solver layout, wall points included; quadratic is not."""
     pos, kind = staggered_cloud()
-    snap = snapshot_of(pos, kind, quadratic_velocity(pos, kind, cubic))
+    snap = snapshot_of(pos, kind, field_velocity(pos, kind, cubic))
     record = cc.compare(snap, 1000, fit="cubic")
     assert record["fit"] == "cubic" and not record["fallbacks"], record["fallbacks"]
     for line, s, sampled in sample_points(record):
