@@ -6,6 +6,10 @@ c h^2 g that vanishes at the walls, saved and read back as tools/mac_cavity.py d
 points each grid is off by about c h^2; the extrapolation (4 m_80 - m_40) / 3 must recover the
 field to the interpolation error (O(h^4)), which is what the script's scores rest on.
 
+The time-step sequence (--dt_sequence) is checked on errors e(dt) = S + a dt^p with known S, a and
+p per point: the observed order and the limit must come back to round-off, and points where the
+order is not defined must get the first-order limit and be flagged.
+
 Run: /usr/bin/python3 tests/tools/test_mac_richardson.py   (exit status 1 if any check fails)
 """
 import sys
@@ -55,7 +59,25 @@ def main():
         ok = grid_error > 1e-3 and limit_error < 2e-5
         failed |= not ok
         print(f"{k}: N = 40 off by {grid_error:.2e}, extrapolation off by {limit_error:.2e} {'ok' if ok else 'FAILED'}")
-    return 1 if failed else 0
+    return 1 if (failed or not check_dt_sequence()) else 0
+
+
+def check_dt_sequence():
+    spatial = np.array([0.6, -1.1, 2.0, -0.3, 0.8])
+    amplitude = np.array([-15.0, 20.0, 8.0, -4.0, 3.0])
+    order = np.array([1.0, 1.6, 2.0, 0.8, 3.0])
+    e = [spatial + amplitude * dt ** order for dt in (0.2, 0.1, 0.05)]
+    p, limit, observed = mac_richardson.time_limit(*e)
+    ok = observed.all() and np.abs(p - order).max() < 1e-12 and np.abs(limit - spatial).max() < 1e-12
+    print(f"dt sequence: order off by {np.abs(p - order).max():.1e}, limit off by {np.abs(limit - spatial).max():.1e} {'ok' if ok else 'FAILED'}")
+    # differences of opposite sign (d1 = -1, d2 = +0.5) and a point whose order is below the range
+    e1, e2, e3 = np.array([1.0, 1.0]), np.array([2.0, 0.5]), np.array([1.5, 0.5 - 0.5 / 2 ** 0.2])
+    p, limit, observed = mac_richardson.time_limit(e1, e2, e3)
+    first_order = 2 * e3 - e2
+    flagged = not observed.any() and np.isnan(p[0]) and abs(p[1] - 0.2) < 1e-12
+    flagged &= np.abs(limit - first_order).max() < 1e-15
+    print(f"dt sequence, undefined and out-of-range orders fall back to first order: {'ok' if flagged else 'FAILED'}")
+    return ok and flagged
 
 
 if __name__ == "__main__":
