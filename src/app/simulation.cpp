@@ -55,6 +55,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     const char *kinds[] = {"velocity", "increment", "hybrid"};
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
+  PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation", "Time [s] over which the fluid rows remove the divergence the velocity carries into a step (on a moving cloud, its truncation divergence on the new stencils); the predictor's change is projected in full. 0: all of it in each step, the paper's projection", &opt_.divergenceRelaxation, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   {
     const char *upd[] = {"new", "trapezoid"};
@@ -107,6 +108,9 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(exact_.setFromOptions(comm));
   PetscCall(corner_.setFromOptions(comm));
   PetscCall(corner_.setUp(comm, *scene_, mirror_, scene_->termParameters().nu));
+  PetscCheck(!(opt_.divergenceRelaxation > 0 && (corner_.active() || exact_.active())), comm, PETSC_ERR_SUP,
+             "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
+             (double)opt_.divergenceRelaxation);
   PetscCheck(!(weightTerm_ && corner_.active()), comm, PETSC_ERR_SUP, "-singular_subtraction is single-phase only (the subtracted Stokes flow has one viscosity)");
   wallVel_ = ps_.fieldIndex("wall_velocity");
   PetscCheck(!exact_.active() || wallVel_ >= 0, comm, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
@@ -410,6 +414,27 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
   }
   if (corner_.active() && !homogeneous_)
     for (PetscInt i = 0; i < n; ++i) rhs_[i] -= corner_.divergence()[i] / dt;
+  relaxCarriedDivergence(dt, op, ud);
+}
+
+// -ppe_divergence_relaxation tau: the fluid rows' source D u* / dt becomes
+// D (u* - u) / dt + D u / max(tau, dt). The velocity form removes, in every step, the divergence
+// that u^n has on the stencils of the moved cloud; per unit time that correction grows as 1/dt
+// (docs/cavity_results.md, "The projection's per-step error"). With tau it is removed at a rate
+// that does not depend on the step.
+template <int Dim>
+void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
+{
+  const PetscReal tau = std::max(opt_.divergenceRelaxation, dt);
+  if (opt_.divergenceRelaxation <= 0 || tau <= dt) return;
+  const PetscInt n = ps_.numOwned();
+  const double  *u = ps_.data(vel_);
+  carried_.resize(ps_.numTotal() * Dim);
+  for (size_t k = 0; k < carried_.size(); ++k) carried_[k] = ud[k] - ustar_[k] + u[k]; // u, with u*'s wall values
+  tau_.resize(n);
+  op.divergence(carried_.data(), tau_.data());
+  for (PetscInt i = 0; i < n; ++i)
+    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * tau_[i];
 }
 
 // PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.

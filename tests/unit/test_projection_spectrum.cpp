@@ -123,3 +123,56 @@ TEST(DISABLED_ProjectionSpectrumRemeshed, SmallTimeStep) { CheckSet("-eulerian -
 TEST(DISABLED_ProjectionSpectrumRemeshed, IncrementRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs increment -dummy_normal_curvature", 150); }
 TEST(DISABLED_ProjectionSpectrumRemeshed, HybridRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 TEST(DISABLED_ProjectionSpectrumRemeshed, NormalCurvature) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_normal_curvature", 150); }
+
+// The moving particles' step at small time steps (increment wall rows with the curvature, the
+// ramped-lid runs' rows). The projection alone grows by rho(P) - 1 = 2.9e-3 per step on the jittered
+// cloud (1.5e-3 on the particles of a run, 5.3e-4 on the lattice), independent of dt, while the
+// viscous damping per step falls with dt: at Re = 1000, dx = 0.1, rho(S) - 1 = -9.8e-4 / -5.0e-4 /
+// +9.2e-4 / +1.9e-3 at CFL 0.2 / 0.1 / 0.05 / 0.025 on the jittered cloud, and +2.6e-4 at CFL 0.025
+// on the particles of a run. At dx = 0.05 both sets are stable at CFL 0.05 (-1.3e-4): the viscous
+// damping of the growing modes per step, nu dt / h^2, rises as h falls at a given CFL.
+TEST(DISABLED_ProjectionSpectrumSmallStep, JitteredCloud) { CheckSet("-ppe_wall_rhs increment -dummy_normal_curvature -jitter 0.2", 0, 0.005); }
+TEST(DISABLED_ProjectionSpectrumSmallStep, ParticlesFromARun) { CheckSet("-ppe_wall_rhs increment -dummy_normal_curvature", 150, 0.0025); }
+// -ppe_divergence_relaxation tau removes the divergence the velocity carries in at the rate 1/tau
+// instead of 1/dt, so the projection's growth per unit time no longer rises as dt falls. With tau =
+// 0.02 (the step of CFL 0.2 here) the same sets are stable at CFL 0.025: rho(S) - 1 = -1.2e-4 on
+// both, the viscous decay of the slowest mode; rho(P) - 1 falls with dt / tau (3.7e-4, 1.4e-4).
+TEST(ProjectionSpectrum, DivergenceRelaxationSmallStepJitteredCloud) { CheckSet("-ppe_wall_rhs increment -dummy_normal_curvature -jitter 0.2 -ppe_divergence_relaxation 0.02", 0, 0.0025); }
+TEST(ProjectionSpectrum, DivergenceRelaxationSmallStepParticlesFromARun) { CheckSet("-ppe_wall_rhs increment -dummy_normal_curvature -ppe_divergence_relaxation 0.02", 150, 0.0025); }
+
+// With theta = dt / tau the fluid rows' source is D (u* - u) / dt + theta D u / dt, so the relaxed
+// step is the paper's step plus (1 - theta) of what the paper's projection removes from u:
+// S_tau = S_0 + (1 - theta) (I - P_0). Checked on the jittered cloud with the increment wall rows.
+std::vector<double> FrozenOperator(const char *options, PetscReal dt, bool withTerms, PetscInt *n)
+{
+  std::vector<double> m;
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-scene cavity -dx 0.1 -re 1000 -jitter 0.2 -ppe_wall_rhs increment -dummy_normal_curvature -output_dir test_spectrum_output -ppe_ksp_rtol 1e-13 -ppe_warm_start 0"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
+  Simulation<2> sim;
+  EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+  EXPECT_EQ(sim.frozenStepOperator(dt, withTerms, &m, n), 0);
+  EXPECT_EQ(sim.destroy(), 0);
+  return m;
+}
+
+TEST(DivergenceRelaxation, IsThePaperStepPlusTheUnremovedShareOfItsProjection)
+{
+  const PetscReal     dt = 0.01, theta = 0.5;
+  PetscInt            n0 = 0, np = 0, nt = 0;
+  std::vector<double> s0 = FrozenOperator("", dt, true, &n0), p0 = FrozenOperator("", dt, false, &np);
+  std::vector<double> st = FrozenOperator("-ppe_divergence_relaxation 0.02", dt, true, &nt);
+  ASSERT_GT(n0, 0);
+  ASSERT_EQ(n0, np);
+  ASSERT_EQ(n0, nt);
+  double diff = 0, change = 0;
+  for (PetscInt c = 0; c < n0; ++c)
+    for (PetscInt r = 0; r < n0; ++r) {
+      const size_t k   = static_cast<size_t>(c) * n0 + r;
+      const double ref = s0[k] + (1 - theta) * ((r == c ? 1.0 : 0.0) - p0[k]);
+      diff             = std::max(diff, std::abs(st[k] - ref));
+      change           = std::max(change, std::abs(st[k] - s0[k]));
+    }
+  EXPECT_GT(change, 1e-3); // the relaxation changes the step
+  EXPECT_LE(diff, 1e-9);
+}

@@ -29,6 +29,7 @@ struct RunOptions {
   PetscBool viscousFit    = PETSC_FALSE; // viscous Laplacian from the quadratic fit (PPE keeps eq. 13)
   PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
   PetscReal pressureIncrement = 0;       // theta: share of the previous pressure gradient in the predictor
+  PetscReal divergenceRelaxation = 0;    // tau: fluid rows remove the divergence u^n carries in at the rate 1/max(tau, dt)
   PetscReal maxWallTime = 0;             // stop (with a snapshot) before this many seconds of wall time; 0: no limit
 };
 
@@ -79,6 +80,7 @@ private:
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
   void           markWallJumpRows();
   void           ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op, bool bodyForce = true);
+  void           relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
   PetscErrorCode diagnose(PetscReal dt);
@@ -142,7 +144,7 @@ private:
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;
