@@ -419,8 +419,9 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
 
 // -ppe_divergence_relaxation tau: the fluid rows' source D u* / dt becomes
 // D (u* - u) / dt + D u / max(tau, dt). The velocity form removes, in every step, the divergence
-// that u^n has on the stencils of the moved cloud; per unit time that correction grows as 1/dt
-// (docs/cavity_results.md, "The projection's per-step error"). With tau it is removed at a rate
+// that u^n has on the stencils of the moved cloud, which does not fall in proportion to dt, so the
+// correction per unit time grows as dt falls (docs/cavity_results.md, "The moving particles'
+// time-step dependence is the projection's divergence removal"). With tau it is removed at a rate
 // that does not depend on the step.
 template <int Dim>
 void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
