@@ -75,6 +75,7 @@ def report(label, lines, ref, points, per_point):
     print(f"{label}: " + "  ".join(cells))
     if per_point:
         print("\n".join(rows))
+    return signed
 
 
 def time_limit(e1, e2, e3, order_range=(0.5, 4.0), tiny=1e-3):
@@ -133,8 +134,7 @@ def main(argv=None):
     errors = []
     for run in a.runs:
         t, lines = gfdmix_lines(run, a.re)
-        report(f"{run.partition(':')[0]} (t = {t:g})", lines, ref, points, a.points)
-        errors.append(signed_errors(lines, ref))
+        errors.append(report(f"{run.partition(':')[0]} (t = {t:g})", lines, ref, points, a.points))
     if a.dt_sequence:
         report_dt_sequence(errors, points)
 

@@ -55,7 +55,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     const char *kinds[] = {"velocity", "increment", "hybrid"};
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
-  PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation", "Time [s] over which the fluid rows remove the divergence the velocity carries into a step (on a moving cloud, its truncation divergence on the new stencils); the predictor's change is projected in full. 0: all of it in each step, the paper's projection", &opt_.divergenceRelaxation, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation", "Time [s] over which the fluid rows remove the divergence the velocity carries into a step (on a moving cloud, the divergence it has on the moved stencils); the predictor's change is projected in full. 0: all of it in each step, the paper's projection", &opt_.divergenceRelaxation, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   {
     const char *upd[] = {"new", "trapezoid"};
@@ -426,8 +426,8 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
 template <int Dim>
 void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
 {
-  const PetscReal tau = std::max(opt_.divergenceRelaxation, dt);
-  if (opt_.divergenceRelaxation <= 0 || tau <= dt) return;
+  const PetscReal tau = opt_.divergenceRelaxation;
+  if (tau <= dt) return; // 0 or a time no longer than the step: the paper's projection
   const PetscInt n = ps_.numOwned();
   const double  *u = ps_.data(vel_);
   carried_.resize(ps_.numTotal() * Dim);

@@ -143,6 +143,7 @@ TEST(ProjectionSpectrum, DivergenceRelaxationSmallStepParticlesFromARun) { Check
 // With theta = dt / tau the fluid rows' source is D (u* - u) / dt + theta D u / dt, so the relaxed
 // step is the paper's step plus (1 - theta) of what the paper's projection removes from u:
 // S_tau = S_0 + (1 - theta) (I - P_0). Checked on the jittered cloud with the increment wall rows.
+namespace {
 std::vector<double> FrozenOperator(const char *options, PetscReal dt, bool withTerms, PetscInt *n)
 {
   std::vector<double> m;
@@ -155,6 +156,7 @@ std::vector<double> FrozenOperator(const char *options, PetscReal dt, bool withT
   EXPECT_EQ(sim.destroy(), 0);
   return m;
 }
+} // namespace
 
 TEST(DivergenceRelaxation, IsThePaperStepPlusTheUnremovedShareOfItsProjection)
 {
