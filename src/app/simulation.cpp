@@ -540,7 +540,7 @@ PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Di
 
 // Divergence after projection and kinetic energy, over fluid particles.
 template <int Dim>
-PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
+PetscErrorCode Simulation<Dim>::diagnose(PetscReal dt)
 {
   PetscFunctionBeginUser;
   const PetscInt    n = ps_.numOwned();
@@ -549,7 +549,8 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   op.divergence(ps_.data(vel_), work_.data());
   if (corner_.active() && !homogeneous_) // the corner flow's share of D(u) is not a divergence of the flow
     for (PetscInt i = 0; i < n; ++i) work_[i] -= corner_.divergence()[i];
-  std::copy(work_.begin(), work_.end(), ps_.data(div_));
+  if (dt == 0) PetscCall(reportCarried()); // the start of a step: div_ still holds the last projection's result
+  else std::copy(work_.begin(), work_.end(), ps_.data(div_));
   double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
   double       dmax = 0, gmax[2];
   for (PetscInt i = 0; i < n; ++i) {
@@ -569,6 +570,26 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal)
   report_.divRms  = glob[1] > 0 ? std::sqrt(glob[0] / glob[1]) : 0;
   report_.kinetic = glob[2];
   report_.umax    = gmax[1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// rms over fluid particles of the divergence u^n has on the step's stencils (work_) and of its change
+// since the last projection (div_): what the PPE is asked to remove besides the predictor's change.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::reportCarried()
+{
+  PetscFunctionBeginUser;
+  const double *old = ps_.data(div_);
+  double        loc[3] = {0, 0, 0}, glob[3];
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    loc[0] += work_[i] * work_[i];
+    loc[1] += (work_[i] - old[i]) * (work_[i] - old[i]);
+    loc[2] += 1;
+  }
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
+  report_.carriedRms = glob[2] > 0 ? std::sqrt(glob[0] / glob[2]) : 0;
+  report_.movedRms   = glob[2] > 0 ? std::sqrt(glob[1] / glob[2]) : 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -792,9 +813,9 @@ PetscErrorCode Simulation<Dim>::monitor(bool force)
   char            rate[32] = "-";
   if (report_.keRate >= 0) PetscCall(PetscSNPrintf(rate, sizeof(rate), "%.2e", (double)report_.keRate));
   PetscCall(PetscPrintf(comm_,
-                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e src %.1e fallbacks %" PetscInt_FMT " | div max %.2e rms %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
+                        "step %6" PetscInt_FMT " t %9.4f dt %.3e [%s] ppe %3" PetscInt_FMT " it res %.2e src %.1e fallbacks %" PetscInt_FMT " | div max %.2e rms %.2e carried %.2e moved %.2e | KE %.5e dKE/KE/s %s | near-wall %" PetscInt_FMT " | wall %.1f s eta %.0f s\n",
                         stepCount_, (double)t_, (double)report_.dt, report_.limiter, report_.ppe.iterations, (double)report_.ppe.residual, (double)(report_.ppe.source * report_.dt), fallbacks_, (double)report_.divMax,
-                        (double)report_.divRms, (double)report_.kinetic, rate, report_.wallLimited, (double)elapsed, (double)eta));
+                        (double)report_.divRms, (double)report_.carriedRms, (double)report_.movedRms, (double)report_.kinetic, rate, report_.wallLimited, (double)elapsed, (double)eta));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -49,6 +49,12 @@ void CheckDistributedEqualsSerial(const char *extra)
     for (size_t k = 0; k < par.size(); k += 6) ASSERT_EQ(par[k], ser[k]) << "same gids in the same order";
     // gid, x, y, u, v, p per particle; the pressure is compared as it is (same reference particle).
     for (size_t k = 0; k < par.size(); ++k) diff = std::max(diff, std::abs(par[k] - ser[k]));
+    // The progress line's reductions over ranks: the divergence carried into the last step and its
+    // change since the projection before (nonzero: the particles moved, the dummies were mirrored again).
+    EXPECT_GT(rs.movedRms, 0);
+    EXPECT_NEAR(rp.carriedRms, rs.carriedRms, 1e-9 * (1 + rs.carriedRms));
+    EXPECT_NEAR(rp.movedRms, rs.movedRms, 1e-9 * (1 + rs.movedRms));
+    EXPECT_NEAR(rp.divRms, rs.divRms, 1e-9 * (1 + rs.divRms));
     std::printf("[%s] max |distributed - serial| over positions, velocities, pressures after %d steps: %.3e\n", extra[0] ? extra : "default", (int)steps, diff);
   }
   MPI_Bcast(&diff, 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);

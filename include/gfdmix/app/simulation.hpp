@@ -37,6 +37,9 @@ struct RunOptions {
 struct StepReport {
   PetscInt    step = 0;
   PetscReal   t = 0, dt = 0, divMax = 0, divRms = 0, kinetic = 0, keRate = 0, umax = 0;
+  // rms of D u^n on the stencils of the step (the divergence the velocity carries into the PPE), and
+  // of its change since the last projection, D_{n+1} u^n - D_n u^n (the share the move made)
+  PetscReal   carriedRms = 0, movedRms = 0;
   const char *limiter = "";
   PetscInt    wallLimited = 0; // advection steps shortened by the wall condition
   SolveStats  ppe;
@@ -84,6 +87,7 @@ private:
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
   PetscErrorCode diagnose(PetscReal dt);
+  PetscErrorCode reportCarried();
   PetscErrorCode checkHealth(PetscReal dt);
   PetscErrorCode checkStencils();
   PetscErrorCode checkParticleCount();
