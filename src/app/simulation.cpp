@@ -419,10 +419,10 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
 
 // -ppe_divergence_relaxation tau: the fluid rows' source D u* / dt becomes
 // D (u* - u) / dt + D u / max(tau, dt). The velocity form removes, in every step, the divergence
-// that u^n has on the stencils of the moved cloud, which does not fall in proportion to dt, so the
-// correction per unit time grows as dt falls (docs/cavity_results.md, "The moving particles'
-// time-step dependence is the projection's divergence removal"). With tau it is removed at a rate
-// that does not depend on the step.
+// that u^n has on the stencils of the moved cloud. That is mostly the last projection's residual,
+// which falls only as dt^0.55, so the correction per unit time grows as dt falls
+// (docs/cavity_results.md, "What the projection carries from step to step"). With tau it is removed
+// at a rate that does not depend on the step.
 template <int Dim>
 void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
 {
@@ -538,9 +538,11 @@ PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Di
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Divergence after projection and kinetic energy, over fluid particles.
+// Divergence and kinetic energy over fluid particles. At the start of a step (before the
+// predictor) the divergence is the one u^n carries onto the new stencils, reported against the last
+// projection's, which the field `divergence` keeps; after the projection it replaces that field.
 template <int Dim>
-PetscErrorCode Simulation<Dim>::diagnose(PetscReal dt)
+PetscErrorCode Simulation<Dim>::diagnose(bool afterProjection)
 {
   PetscFunctionBeginUser;
   const PetscInt    n = ps_.numOwned();
@@ -549,8 +551,8 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal dt)
   op.divergence(ps_.data(vel_), work_.data());
   if (corner_.active() && !homogeneous_) // the corner flow's share of D(u) is not a divergence of the flow
     for (PetscInt i = 0; i < n; ++i) work_[i] -= corner_.divergence()[i];
-  if (dt == 0) PetscCall(reportCarried()); // the start of a step: div_ still holds the last projection's result
-  else std::copy(work_.begin(), work_.end(), ps_.data(div_));
+  if (afterProjection) std::copy(work_.begin(), work_.end(), ps_.data(div_));
+  else PetscCall(reportCarried(work_.data()));
   double       loc[4] = {0, 0, 0, 0}, glob[4]; // sum div^2, count, kinetic, max |u|
   double       dmax = 0, gmax[2];
   for (PetscInt i = 0; i < n; ++i) {
@@ -573,18 +575,18 @@ PetscErrorCode Simulation<Dim>::diagnose(PetscReal dt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// rms over fluid particles of the divergence u^n has on the step's stencils (work_) and of its change
-// since the last projection (div_): what the PPE is asked to remove besides the predictor's change.
+// rms over fluid particles of the divergence u^n has on the step's stencils and of its change since
+// the last projection (field `divergence`): what the PPE is asked to remove besides the predictor's change.
 template <int Dim>
-PetscErrorCode Simulation<Dim>::reportCarried()
+PetscErrorCode Simulation<Dim>::reportCarried(const double *carried)
 {
   PetscFunctionBeginUser;
   const double *old = ps_.data(div_);
   double        loc[3] = {0, 0, 0}, glob[3];
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
     if (!isFluid(ps_.kind[i])) continue;
-    loc[0] += work_[i] * work_[i];
-    loc[1] += (work_[i] - old[i]) * (work_[i] - old[i]);
+    loc[0] += carried[i] * carried[i];
+    loc[1] += (carried[i] - old[i]) * (carried[i] - old[i]);
     loc[2] += 1;
   }
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
@@ -763,12 +765,12 @@ PetscErrorCode Simulation<Dim>::step()
   PetscCall(beginTermStep());
   for (const auto &term : terms_) numax = std::max(numax, term->maxViscosity(ps_));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &numax, 1, MPIU_REAL, MPI_MAX, comm_));
-  PetscCall(diagnose(0));
+  PetscCall(diagnose(false));
   PetscCall(timeStep_.compute(hMin_, std::max(report_.umax, scene_->referenceSpeed()), numax, amax_, &dt, &limiter));
   dt = std::min(dt, std::max(opt_.tEnd - t_, 1e-12 * dt)); // land on t_end
   PetscCall(predict(dt));
   PetscCall(project(dt));
-  PetscCall(diagnose(dt));
+  PetscCall(diagnose(true));
   PetscCall(endTermStep(dt));
   if (!opt_.eulerian) PetscCall(advectAndShift(dt));
   else if (opt_.remesh) PetscCall(remeshVelocity(dt));

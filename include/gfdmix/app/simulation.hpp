@@ -86,8 +86,8 @@ private:
   void           relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
-  PetscErrorCode diagnose(PetscReal dt);
-  PetscErrorCode reportCarried();
+  PetscErrorCode diagnose(bool afterProjection);
+  PetscErrorCode reportCarried(const double *carried);
   PetscErrorCode checkHealth(PetscReal dt);
   PetscErrorCode checkStencils();
   PetscErrorCode checkParticleCount();
