@@ -91,6 +91,59 @@ PetscErrorCode Simulation<Dim>::projectionChange(const std::function<Point<Dim>(
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+
+// The pieces of the frozen step on one rank, for comparing projections built from them (tests):
+// A = I + dt T (the predictor on fluid velocities, dummies mirrored, walls at rest), G (fluid
+// velocities from fluid pressures, extended evenly to walls and dummies as by applyEven) and D
+// (the projection's divergence at fluid particles of mirrored fluid velocities). Dense, column-major.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::frozenPieces(PetscReal dt, std::vector<double> *A, std::vector<double> *G, std::vector<double> *D, PetscInt *nu, PetscInt *np)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(size_ == 1, comm_, PETSC_ERR_SUP, "frozenPieces runs on one rank (dense test matrices), not %d", size_);
+  xBuilt_.clear();
+  PetscCall(updateNeighbours());
+  PetscCall(buildStencils());
+  const ParticleSet<Dim> saved = ps_;
+  homogeneous_                 = true;
+  std::vector<PetscInt> fluid;
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (isFluid(ps_.kind[i])) fluid.push_back(i);
+  const PetscInt nf = static_cast<PetscInt>(fluid.size()), n = nf * Dim;
+  *nu = n;
+  *np = nf;
+  A->assign(static_cast<size_t>(n) * n, 0.0);
+  D->assign(static_cast<size_t>(nf) * n, 0.0);
+  G->assign(static_cast<size_t>(n) * nf, 0.0);
+  GfdOperators<Dim> op(ps_, st_);
+  std::vector<double> div(ps_.numOwned()), grad(static_cast<size_t>(ps_.numOwned()) * Dim);
+  double *u = ps_.data(vel_), *p = ps_.data(p_);
+  for (PetscInt k = 0; k < n; ++k) {
+    std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
+    u[fluid[k / Dim] * Dim + k % Dim] = 1.0;
+    PetscCall(halo_.refreshReals(u, Dim));
+    PetscCall(mirror_.apply(ps_, halo_, u, true));
+    op.divergence(u, div.data());
+    for (PetscInt a = 0; a < nf; ++a) (*D)[static_cast<size_t>(k) * nf + a] = div[fluid[a]];
+    PetscCall(predict(dt));
+    for (PetscInt a = 0; a < nf; ++a)
+      for (int d = 0; d < Dim; ++d) (*A)[static_cast<size_t>(k) * n + a * Dim + d] = ustar_[fluid[a] * Dim + d];
+  }
+  for (PetscInt j = 0; j < nf; ++j) {
+    std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
+    p[fluid[j]] = 1.0;
+    PetscCall(halo_.refreshReals(p, 1));
+    PetscCall(mirror_.applyEven(ps_, halo_, st_, p));
+    op.weightedGradient(p, nullptr, grad.data());
+    for (PetscInt a = 0; a < nf; ++a)
+      for (int d = 0; d < Dim; ++d) (*G)[static_cast<size_t>(j) * n + a * Dim + d] = grad[fluid[a] * Dim + d];
+  }
+  ps_          = saved;
+  homogeneous_ = false;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template PetscErrorCode Simulation<2>::frozenPieces(PetscReal, std::vector<double> *, std::vector<double> *, std::vector<double> *, PetscInt *, PetscInt *);
 template PetscErrorCode Simulation<2>::projectionChange(const std::function<Point<2>(const Point<2> &)> &, PetscReal, std::vector<double> *);
 template PetscErrorCode Simulation<2>::frozenStepOperator(PetscReal, bool, std::vector<double> *, PetscInt *);
 

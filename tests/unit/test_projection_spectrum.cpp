@@ -178,3 +178,10 @@ TEST(DivergenceRelaxation, IsThePaperStepPlusTheUnremovedShareOfItsProjection)
   EXPECT_GT(change, 1e-3); // the relaxation changes the step
   EXPECT_LE(diff, 1e-9);
 }
+
+// A narrower kernel (-h_factor 0.9, two dummy layers), the best moving-particle runs at dx = 0.025
+// (docs/cavity_results.md): stable at CFL 0.2 as well, the projection growing by +3.0e-3 / +4.6e-3
+// (lattice / jittered) against +2.0e-3 / +3.3e-3 at h = dx.
+TEST(ProjectionSpectrum, NarrowKernelRegularLattice) { CheckSet("-h_factor 0.9", 0); }
+TEST(ProjectionSpectrum, NarrowKernelJitteredCloud) { CheckSet("-h_factor 0.9 -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, NarrowKernelHybridRowsParticlesFromARun) { CheckSet("-h_factor 0.9 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }

@@ -63,6 +63,9 @@ public:
   // With -pressure_increment > 0 the pressure is part of the state: the dofs are the fluid
   // velocities followed by the pressure of every particle (rank by rank, in local order).
   PetscErrorCode frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof);
+  // Its pieces on one rank (predictor A = I + dt T, gradient G of evenly extended fluid pressures,
+  // divergence D of mirrored fluid velocities), for building other projections from them in tests.
+  PetscErrorCode frozenPieces(PetscReal dt, std::vector<double> *A, std::vector<double> *G, std::vector<double> *D, PetscInt *nu, PetscInt *np);
   // One projection of a given velocity field on the current particles (fluid particles take
   // field(x), wall particles keep the scene's velocity, dummies are mirrored; u* = u): the change
   // |P u - u| per owned fluid particle, next to its position (x, y, change). A consistent projection
