@@ -64,22 +64,25 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
 }
 
 template <int Dim>
-PetscErrorCode Simulation<Dim>::projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change)
+PetscErrorCode Simulation<Dim>::projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change, bool homogeneous)
 {
   PetscFunctionBeginUser;
   xBuilt_.clear();
   PetscCall(updateNeighbours());
   PetscCall(buildStencils());
   double *u = ps_.data(vel_);
+  if (homogeneous) std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
+  homogeneous_ = homogeneous;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
     if (isFluid(ps_.kind[i])) {
       const Point<Dim> f = field(ps_.x[i]);
       for (int d = 0; d < Dim; ++d) u[i * Dim + d] = f[d];
     }
   PetscCall(halo_.refreshReals(u, Dim));
-  PetscCall(mirror_.apply(ps_, halo_, u, false));
+  PetscCall(mirror_.apply(ps_, halo_, u, homogeneous));
   ustar_.assign(u, u + ps_.numTotal() * Dim);
   PetscCall(project(dt));
+  homogeneous_ = false;
   change->clear();
   for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
     if (!isFluid(ps_.kind[i])) continue;
@@ -144,7 +147,7 @@ PetscErrorCode Simulation<Dim>::frozenPieces(PetscReal dt, std::vector<double> *
 }
 
 template PetscErrorCode Simulation<2>::frozenPieces(PetscReal, std::vector<double> *, std::vector<double> *, std::vector<double> *, PetscInt *, PetscInt *);
-template PetscErrorCode Simulation<2>::projectionChange(const std::function<Point<2>(const Point<2> &)> &, PetscReal, std::vector<double> *);
+template PetscErrorCode Simulation<2>::projectionChange(const std::function<Point<2>(const Point<2> &)> &, PetscReal, std::vector<double> *, bool);
 template PetscErrorCode Simulation<2>::frozenStepOperator(PetscReal, bool, std::vector<double> *, PetscInt *);
 
 } // namespace gfdmix

@@ -24,6 +24,7 @@ namespace {
 struct Pieces {
   Eigen::MatrixXd A, G, D, P; // predictor, gradient, divergence; P: gfdmix's projection (if asked)
   Eigen::VectorXd solenoidal;  // psi = sin^2(pi x) sin^2(pi y) at the fluid particles, zero on the walls
+  Eigen::VectorXd x, y;        // fluid positions, in the order of the pieces
 };
 
 Pieces Build(const std::string &options, double dt, bool withPaper)
@@ -46,10 +47,14 @@ Pieces Build(const std::string &options, double dt, bool withPaper)
   }
   const ParticleSet<2> &ps = sim.particles();
   pc.solenoidal.resize(nu);
+  pc.x.resize(np);
+  pc.y.resize(np);
   const double pi = M_PI;
   PetscInt     a  = 0;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (!isFluid(ps.kind[i])) continue;
+    pc.x[a] = ps.x[i][0];
+    pc.y[a] = ps.x[i][1];
     const double sx = std::sin(pi * ps.x[i][0]), sy = std::sin(pi * ps.x[i][1]);
     pc.solenoidal[2 * a]     = 2 * pi * sx * sx * sy * std::cos(pi * ps.x[i][1]);
     pc.solenoidal[2 * a + 1] = -2 * pi * sy * sy * sx * std::cos(pi * ps.x[i][0]);
@@ -82,6 +87,41 @@ double Rho(const Eigen::MatrixXd &m)
 
 // |P u - u| / |u| for the smooth solenoidal field, which meets the homogeneous wall conditions.
 double SolenoidalChange(const Eigen::MatrixXd &P, const Pieces &pc) { return (P * pc.solenoidal - pc.solenoidal).norm() / pc.solenoidal.norm(); }
+
+
+// |P u - u| / |u| of the orthogonal projection, applied without forming P.
+double OrthogonalChange(const Pieces &pc)
+{
+  const Eigen::Index np = pc.G.cols();
+  Eigen::MatrixXd    N  = pc.G.transpose() * pc.G;
+  N += Eigen::MatrixXd::Constant(np, np, 1.0 / np); // the constant pressure, the one null mode
+  const Eigen::VectorXd p = N.ldlt().solve(pc.G.transpose() * pc.solenoidal);
+  return (pc.G * p).norm() / pc.solenoidal.norm();
+}
+
+// The same for gfdmix's projection, one PPE solve (walls at rest).
+double ApproximateChange(const std::string &options)
+{
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, ("-scene cavity " + options).c_str()), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_constructions_output -t_end 100 -ppe_ksp_rtol 1e-12 -ppe_warm_start 0"), 0);
+  Simulation<2> sim;
+  EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+  const double pi    = M_PI;
+  auto         field = [pi](const Point<2> &x) {
+    const double sx = std::sin(pi * x[0]), sy = std::sin(pi * x[1]);
+    return Point<2>(2 * pi * sx * sx * sy * std::cos(pi * x[1]), -2 * pi * sy * sy * sx * std::cos(pi * x[0]));
+  };
+  std::vector<double> ch;
+  EXPECT_EQ(sim.projectionChange(field, 0.01, &ch, true), 0);
+  double dch = 0, du = 0;
+  for (size_t k = 0; k < ch.size(); k += 3) {
+    dch += ch[k + 2] * ch[k + 2];
+    du += field(Point<2>(ch[k], ch[k + 1])).squaredNorm();
+  }
+  EXPECT_EQ(sim.destroy(), 0);
+  return std::sqrt(dch / du);
+}
 
 } // namespace
 
@@ -172,4 +212,53 @@ TEST(ProjectionConstructions, ApproximateProjectionGrowthDoesNotShrinkWithSpacin
     EXPECT_GT(growth[k], 1e-3);
   }
   EXPECT_GT(growth[1], 0.5 * growth[0]);
+}
+
+// A pair adjoint in a local inner product: G = -M^-1 D^T with one 2x2 block M_i per particle,
+// chosen so that G is exact for linear pressures (M_i = -sum_j D_ji^T x_j^T). Such an M would make
+// P = I - G (D G)^+ D an M-orthogonal projection that is also consistent. It is not positive next
+// to the walls: the symmetric parts' eigenvalues span -3.1 ... 1.4 on the lattice and -3.7 ... 4.5
+// on the jittered cloud (dx = 0.1).
+TEST(ProjectionConstructions, NoLocalInnerProductMakesTheDivergenceSelfAdjoint)
+{
+  for (const char *cloud : {"", "-jitter 0.2"}) {
+    const Pieces pc = Build(std::string("-dx 0.1 -re 1000 ") + cloud, 0.02, false);
+    const Eigen::Index np = pc.D.rows();
+    Eigen::MatrixXd xy(np, 2);
+    double lo = 1e30, hi = -1e30;
+    for (Eigen::Index i = 0; i < np; ++i) {
+      xy(i, 0) = pc.x[i];
+      xy(i, 1) = pc.y[i];
+    }
+    const Eigen::MatrixXd C = pc.D.transpose() * xy; // (2 np) x 2: rows 2i, 2i+1 are -M_i
+    for (Eigen::Index i = 0; i < np; ++i) {
+      const Eigen::Matrix2d M  = -C.block<2, 2>(2 * i, 0);
+      const Eigen::Matrix2d Ms = 0.5 * (M + M.transpose());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Ms);
+      lo = std::min(lo, es.eigenvalues()[0]);
+      hi = std::max(hi, es.eigenvalues()[1]);
+    }
+    PetscPrintf(PETSC_COMM_WORLD, "[local inner product, dx 0.1 %s] eigenvalues of M from %.3f to %.3f\n", cloud, lo, hi);
+    EXPECT_LT(lo, 0);
+  }
+}
+
+// On the lattice the orthogonal projection is the more consistent one: |P u - u| / |u| falls from
+// 3.8e-2 to 1.4e-3 from dx = 0.1 to 0.025 (order 2.4), gfdmix's from 1.8e-2 to 2.6e-3 (order 1.4).
+// With rho(P) = 1 and a step that decays at every time step, that makes it the candidate for
+// fixed particles on a lattice (-eulerian), not yet built into the solver.
+TEST(ProjectionConstructions, OrthogonalIsSecondOrderOnTheLattice)
+{
+  const char *dx[3] = {"-dx 0.1 -re 1000", "-dx 0.05 -re 1000", "-dx 0.025 -re 1000"};
+  double      orth[3], approx[3];
+  for (int k = 0; k < 3; ++k) {
+    orth[k]   = OrthogonalChange(Build(dx[k], 0.01, false));
+    approx[k] = ApproximateChange(dx[k]);
+    PetscPrintf(PETSC_COMM_WORLD, "[%s, lattice] |Pu - u|/|u|: orthogonal %.3e, gfdmix %.3e\n", dx[k], orth[k], approx[k]);
+  }
+  const double orderOrth = std::log2(orth[1] / orth[2]), orderApprox = std::log2(approx[1] / approx[2]);
+  PetscPrintf(PETSC_COMM_WORLD, "observed order from dx = 0.05 to 0.025: orthogonal %.2f, gfdmix %.2f\n", orderOrth, orderApprox);
+  EXPECT_GT(orderOrth, 2.0);
+  EXPECT_LT(orth[2], approx[2]);
+  EXPECT_GT(orderApprox, 0.8);
 }

@@ -70,7 +70,8 @@ public:
   // field(x), wall particles keep the scene's velocity, dummies are mirrored; u* = u): the change
   // |P u - u| per owned fluid particle, next to its position (x, y, change). A consistent projection
   // leaves a discretely solenoidal field that meets the wall conditions nearly unchanged.
-  PetscErrorCode projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change);
+  // homogeneous: every wall at rest (the map that frozenStepOperator takes apart).
+  PetscErrorCode projectionChange(const std::function<Point<Dim>(const Point<Dim> &)> &field, PetscReal dt, std::vector<double> *change, bool homogeneous = false);
   // Gathers (gid, position, velocity, pressure) of fluid particles onto every rank, sorted by gid;
   // with a field name, (gid, that field's values) instead.
   PetscErrorCode gatherState(std::vector<double> *state, const char *field = nullptr) const;
