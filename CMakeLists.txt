@@ -36,6 +36,7 @@ add_library(gfdmix_core
   src/scenes/scene_registry.cpp
   src/solver/corner_subtraction.cpp
   src/solver/exact_rows.cpp
+  src/solver/orthogonal_projection.cpp
   src/solver/projection.cpp
   src/solver/remesh.cpp
   src/solver/time_step.cpp

@@ -108,6 +108,12 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(exact_.setFromOptions(comm));
   PetscCall(corner_.setFromOptions(comm));
   PetscCall(corner_.setUp(comm, *scene_, mirror_, scene_->termParameters().nu));
+  PetscCall(orth_.setFromOptions(comm));
+  PetscCheck(!orth_.active() || opt_.eulerian, comm, PETSC_ERR_ARG_INCOMP,
+             "-projection orthogonal needs -eulerian: its divergence -G^T is consistent on a lattice, not on the disordered cloud of moving particles (docs/walls.md)");
+  PetscCheck(!orth_.active() || !(exact_.active() || corner_.active() || weightTerm_ || opt_.ppePasses > 1 || opt_.pressureIncrement > 0 || opt_.divergenceRelaxation > 0),
+             comm, PETSC_ERR_SUP,
+             "-projection orthogonal replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0, -ppe_divergence_relaxation > 0 or a mixture; use -projection approximate");
   PetscCheck(!(opt_.divergenceRelaxation > 0 && (corner_.active() || exact_.active())), comm, PETSC_ERR_SUP,
              "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
@@ -120,6 +126,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
 
   PetscCall(scene_->createParticles(ps_, rank_, size_));
   PetscCall(setUpResolution());
+  PetscCheck(!orth_.active() || hField_ < 0, comm, PETSC_ERR_SUP, "-projection orthogonal takes every particle's volume equal: not on a graded cloud (-refine_levels 0)");
   PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_, hField_ >= 0 ? ps_.data(hField_) : nullptr));
   if (opt_.restart[0]) PetscCall(restart());
   PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));
@@ -447,6 +454,20 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(GetLogEvents(&ev));
   const PetscInt    n = ps_.numOwned();
   GfdOperators<Dim> op(ps_, st_);
+  if (orth_.active()) {
+    PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_));
+    PetscCall(orth_.solve(ustar_.data(), dt, ppe_.warmStart(), ps_.data(p_), &report_.ppe));
+    if (report_.ppe.reason < 0) {
+      PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
+                            KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
+      PetscCall(fail(-1, "the orthogonal projection's solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
+    }
+    PetscCall(halo_.refreshReals(ps_.data(p_), 1));
+    PetscReal amax = 0;
+    PetscCall(correctVelocity(dt, op, ps_.data(p_), &amax));
+    PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   if (exact_.active()) {
     PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
     PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
@@ -948,6 +969,7 @@ PetscErrorCode Simulation<Dim>::destroy()
   PetscFunctionBeginUser;
   PetscCall(ppe_.destroy());
   PetscCall(exact_.destroy());
+  PetscCall(orth_.destroy());
   PetscCall(halo_.destroy());
   PetscFunctionReturn(PETSC_SUCCESS);
 }

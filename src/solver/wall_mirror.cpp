@@ -174,6 +174,37 @@ PetscErrorCode WallMirror<Dim>::applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// Calls f(slot, r, w) for every mirror point within the kernel support of x, r = (x - x_m) / h_m,
+// w the kernel weight.
+template <int Dim>
+template <class F>
+void WallMirror<Dim>::forEachMirrorPoint(const Point<Dim> &x, F &&f) const
+{
+  const double         support = kKernelSupport * h_;
+  std::array<int, Dim> c0;
+  for (int d = 0; d < Dim; ++d) {
+    c0[d] = static_cast<int>(std::floor((x[d] - lo_[d]) / support));
+    if (c0[d] < -1 || c0[d] > nc_[d]) return;
+  }
+  for (int b = 0; b < static_cast<int>(std::pow(3, Dim)); ++b) {
+    size_t cell  = 0;
+    bool   valid = true;
+    for (int d = Dim - 1, bb = b; d >= 0; --d) {
+      const int cd = c0[d] + (bb % 3) - 1;
+      bb /= 3;
+      valid = valid && cd >= 0 && cd < nc_[d];
+      cell  = cell * nc_[d] + cd;
+    }
+    if (!valid) continue;
+    for (PetscInt k = start_[cell]; k < start_[cell + 1]; ++k) {
+      const PetscInt   s = members_[k];
+      const Point<Dim> r = (x - xm_[s]) / hm_[s];
+      const double     w = QuinticKernel(r.norm());
+      if (w > 0) f(s, r, w);
+    }
+  }
+}
+
 template <int Dim>
 PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv, int nc) const
 {
@@ -181,43 +212,20 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
   // MLS around x_m with the basis p = (1, s, [s_a s_b]), s = (x_j - x_m)/h: moments M = sum w p p^T
   // (m x m) and b = sum w p u_j^T (m x nc), from owned fluid and wall particles, summed over ranks.
   const int      m = quadratic_ ? 1 + Stencils<Dim>::kQuadTerms : Dim + 1, stride = m * m + m * nc;
-  const double   support = kKernelSupport * h_;
-  const PetscInt nd      = static_cast<PetscInt>(xm_.size());
+  const PetscInt nd = static_cast<PetscInt>(xm_.size());
   std::vector<double> acc(static_cast<size_t>(nd) * stride, 0.0);
   for (PetscInt j = 0; j < ps.numOwned(); ++j) {
     if (ps.kind[j] == static_cast<int>(Kind::Dummy)) continue; // dummies hold extrapolated values
-    std::array<int, Dim> c0;
-    bool                 outside = false;
-    for (int d = 0; d < Dim; ++d) {
-      c0[d]   = static_cast<int>(std::floor((ps.x[j][d] - lo_[d]) / support));
-      outside = outside || c0[d] < -1 || c0[d] > nc_[d];
-    }
-    if (outside) continue;
-    for (int b = 0; b < static_cast<int>(std::pow(3, Dim)); ++b) {
-      size_t cell = 0;
-      bool   valid = true;
-      for (int d = Dim - 1, bb = b; d >= 0; --d) {
-        const int cd = c0[d] + (bb % 3) - 1;
-        bb /= 3;
-        valid = valid && cd >= 0 && cd < nc_[d];
-        cell  = cell * nc_[d] + cd;
+    forEachMirrorPoint(ps.x[j], [&](PetscInt s, const Point<Dim> &r, double w) {
+      double p[1 + Stencils<Dim>::kQuadTerms] = {1.0};
+      const auto q = QuadraticBasis<Dim>(r);
+      for (int t = 1; t < m; ++t) p[t] = q[t - 1];
+      double *a = &acc[static_cast<size_t>(s) * stride];
+      for (int x = 0; x < m; ++x) {
+        for (int y = 0; y < m; ++y) a[x * m + y] += w * p[x] * p[y];
+        for (int d = 0; d < nc; ++d) a[m * m + x * nc + d] += w * p[x] * u[j * nc + d];
       }
-      if (!valid) continue;
-      for (PetscInt k = start_[cell]; k < start_[cell + 1]; ++k) {
-        const PetscInt   s = members_[k];
-        const Point<Dim> r = (ps.x[j] - xm_[s]) / hm_[s];
-        const double     w = QuinticKernel(r.norm());
-        if (w <= 0) continue;
-        double p[1 + Stencils<Dim>::kQuadTerms] = {1.0};
-        const auto q = QuadraticBasis<Dim>(r);
-        for (int t = 1; t < m; ++t) p[t] = q[t - 1];
-        double *a = &acc[static_cast<size_t>(s) * stride];
-        for (int x = 0; x < m; ++x) {
-          for (int y = 0; y < m; ++y) a[x * m + y] += w * p[x] * p[y];
-          for (int d = 0; d < nc; ++d) a[m * m + x * nc + d] += w * p[x] * u[j * nc + d];
-        }
-      }
-    }
+    });
   }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
   fit->assign(static_cast<size_t>(nd) * nc, 0.0);
@@ -243,6 +251,60 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
     for (int t = 0; t < Dim; ++t)
       if (t != n) k -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t);
     (*curv)[static_cast<size_t>(it->second)] = k / (hm_[it->second] * hm_[it->second]);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::fitWeights(const ParticleSet<Dim> &ps, std::vector<FitWeight> *out) const
+{
+  PetscFunctionBeginUser;
+  const int      m  = quadratic_ ? 1 + Stencils<Dim>::kQuadTerms : Dim + 1;
+  const PetscInt nd = static_cast<PetscInt>(xm_.size());
+  auto basis = [m](const Point<Dim> &r) {
+    Eigen::VectorXd p(m);
+    p[0]         = 1.0;
+    const auto q = QuadraticBasis<Dim>(r);
+    for (int t = 1; t < m; ++t) p[t] = q[t - 1];
+    return p;
+  };
+  std::vector<double> acc(static_cast<size_t>(nd) * m * m, 0.0);
+  for (PetscInt j = 0; j < ps.numOwned(); ++j) {
+    if (ps.kind[j] == static_cast<int>(Kind::Dummy)) continue;
+    forEachMirrorPoint(ps.x[j], [&](PetscInt s, const Point<Dim> &r, double w) {
+      const Eigen::VectorXd p = basis(r);
+      Eigen::Map<Eigen::MatrixXd>(&acc[static_cast<size_t>(s) * m * m], m, m) += w * p * p.transpose();
+    });
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
+  // The fitted value at x_m is e_0^T M^-1 sum_j w_j p_j u_j: particle j's weight is w_j (M^-1 e_0) . p_j.
+  std::vector<Eigen::VectorXd> row(nd);
+  for (PetscInt s = 0; s < nd; ++s) {
+    const Eigen::Map<const Eigen::MatrixXd> M(&acc[static_cast<size_t>(s) * m * m], m, m);
+    const double                            scale = M.trace() / m;
+    PetscCheck(scale > 0 && M.determinant() / std::pow(scale, m) > 1e-10, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
+               "Singular mirror fit for dummy slot %" PetscInt_FMT ": too few fluid or wall particles within 3h of its mirror point", s);
+    row[s] = M.ldlt().solve(Eigen::VectorXd::Unit(m, 0));
+  }
+  out->clear();
+  for (PetscInt j = 0; j < ps.numOwned(); ++j) {
+    if (ps.kind[j] == static_cast<int>(Kind::Dummy)) continue;
+    forEachMirrorPoint(ps.x[j], [&](PetscInt s, const Point<Dim> &r, double w) { out->push_back({s, j, w * row[s].dot(basis(r))}); });
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::slotRows(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, std::vector<PetscInt> *rows) const
+{
+  PetscFunctionBeginUser;
+  rows->assign(xm_.size(), 0);
+  for (PetscInt i = 0; i < ps.numOwned(); ++i)
+    if (ps.kind[i] == static_cast<int>(Kind::Dummy)) (*rows)[static_cast<size_t>(slot_.at(ps.gid[i]))] = rowIndex[i] + 1;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, rows->data(), static_cast<int>(rows->size()), MPIU_INT, MPI_SUM, comm_));
+  for (PetscInt &r : *rows) {
+    PetscCheck(r > 0, comm_, PETSC_ERR_PLIB, "A mirror point's dummy is owned by no rank");
+    --r;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

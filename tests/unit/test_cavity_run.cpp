@@ -253,6 +253,8 @@ TEST(CavityRun, GravityIsHydrostaticWithHybridRowsAndSubtraction) { CheckGravity
 TEST(CavityRun, DistributedEqualsSerialWithRemeshOnAGradedCloud) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -refine_levels 1"); }
 // With the subtraction the fit re-samples the smooth part, and the corner flow is added back at each
 // departure point, which lies off the particle.
+// -projection orthogonal: its extension matrix holds the mirror fits, whose supports cross ranks.
+TEST(CavityRun, DistributedEqualsSerialWithOrthogonalProjection) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection orthogonal"); }
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction"); }
 
 // On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at

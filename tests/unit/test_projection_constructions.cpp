@@ -245,8 +245,9 @@ TEST(ProjectionConstructions, NoLocalInnerProductMakesTheDivergenceSelfAdjoint)
 
 // On the lattice the orthogonal projection is the more consistent one: |P u - u| / |u| falls from
 // 3.8e-2 to 1.4e-3 from dx = 0.1 to 0.025 (order 2.4), gfdmix's from 1.8e-2 to 2.6e-3 (order 1.4).
-// With rho(P) = 1 and a step that decays at every time step, that makes it the candidate for
-// fixed particles on a lattice (-eulerian), not yet built into the solver.
+// With rho(P) = 1 and a step that decays at every time step, that made it the candidate for fixed
+// particles on a lattice: -projection orthogonal (with -eulerian; at Re = 1000 the cavity's vortex
+// does not form with it, docs/cavity_results.md).
 TEST(ProjectionConstructions, OrthogonalIsSecondOrderOnTheLattice)
 {
   const char *dx[3] = {"-dx 0.1 -re 1000", "-dx 0.05 -re 1000", "-dx 0.025 -re 1000"};
@@ -261,4 +262,16 @@ TEST(ProjectionConstructions, OrthogonalIsSecondOrderOnTheLattice)
   EXPECT_GT(orderOrth, 2.0);
   EXPECT_LT(orth[2], approx[2]);
   EXPECT_GT(orderApprox, 0.8);
+}
+
+// The solver's -projection orthogonal (matrices X, G_e, N and a CG solve, src/solver/
+// orthogonal_projection.cpp), probed like the approximate one, is the dense construction above.
+TEST(ProjectionConstructions, SolverOrthogonalProjectionIsTheDenseOne)
+{
+  for (const char *cloud : {"", "-jitter 0.2"}) {
+    const Pieces pc = Build(std::string("-dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -projection orthogonal ") + cloud, 0.01, true);
+    const double diff = (pc.P - Orthogonal(pc)).cwiseAbs().maxCoeff();
+    PetscPrintf(PETSC_COMM_WORLD, "[solver's orthogonal projection %s] max |P_solver - P_dense| = %.2e\n", cloud, diff);
+    EXPECT_LT(diff, 1e-8);
+  }
 }

@@ -185,3 +185,20 @@ TEST(DivergenceRelaxation, IsThePaperStepPlusTheUnremovedShareOfItsProjection)
 TEST(ProjectionSpectrum, NarrowKernelRegularLattice) { CheckSet("-h_factor 0.9", 0); }
 TEST(ProjectionSpectrum, NarrowKernelJitteredCloud) { CheckSet("-h_factor 0.9 -jitter 0.2", 0); }
 TEST(ProjectionSpectrum, NarrowKernelHybridRowsParticlesFromARun) { CheckSet("-h_factor 0.9 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
+// The solver's orthogonal projection (-projection orthogonal, fixed particles only): rho(P) = 1 to
+// round-off by construction, on the lattice and the jittered cloud, and the step decays. Linearised
+// about a flow (150 steps of the remeshed Re = 1000 run) the remeshed step grows (rho(S) - 1 =
+// +6.6e-3 at CFL 0.2, +2.5e-3 at dt = 0.005; Re = 100: -1.6e-2): its re-sampling is not damped by
+// this projection as it is by the approximate one (-8.1e-4, RemeshedStepParticlesFromARun).
+void CheckOrthogonal(const char *set, PetscInt steps)
+{
+  for (const char *re : {"-re 100", "-re 1000"}) {
+    const std::string opts = std::string("-scene cavity -dx 0.1 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection orthogonal ") + re + " " + set;
+    const Radii       r    = Measure(opts.c_str(), steps, 0.02);
+    EXPECT_LE(r.P, 1 + 1e-12) << opts;
+    EXPECT_LE(r.S, 1 + 1e-9) << opts;
+  }
+}
+TEST(ProjectionSpectrum, OrthogonalProjectionRegularLattice) { CheckOrthogonal("", 0); }
+TEST(ProjectionSpectrum, OrthogonalProjectionJitteredCloud) { CheckOrthogonal("-jitter 0.2", 0); }
+TEST(DISABLED_ProjectionSpectrumOrthogonal, RemeshedStepParticlesFromARun) { CheckOrthogonal("", 150); }

@@ -7,6 +7,7 @@
 #include <gfdmix/parallel/halo.hpp>
 #include <gfdmix/scenes/scene.hpp>
 #include <gfdmix/solver/corner_subtraction.hpp>
+#include <gfdmix/solver/orthogonal_projection.hpp>
 #include <gfdmix/solver/projection.hpp>
 #include <gfdmix/solver/shifting.hpp>
 #include <gfdmix/solver/time_step.hpp>
@@ -132,6 +133,7 @@ private:
   Stencils<Dim>                         st_;
   Projection<Dim>                       ppe_;
   ExactRows<Dim>                        exact_;
+  OrthogonalProjection<Dim>             orth_;
   Shifting<Dim>                         shifting_;
   WallMirror<Dim>                       mirror_;
   CornerSubtraction<Dim>                corner_;

@@ -42,6 +42,15 @@ public:
   PetscErrorCode applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Stencils<Dim> &st, double *f) const;
   // Overwrites dummy entries (owned and ghost) of u with the wall velocity (0 if homogeneous).
   void wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const;
+  // The mirror fit as weights: value at the mirror point of slot s = sum over entries of c u_j,
+  // for the owned fluid and wall particles j of this rank (all ranks together give the whole fit).
+  struct FitWeight {
+    PetscInt slot, j;
+    double   c;
+  };
+  PetscErrorCode fitWeights(const ParticleSet<Dim> &ps, std::vector<FitWeight> *out) const;
+  // The global row (rowIndex of its owner) of each slot's dummy, on every rank. Collective.
+  PetscErrorCode slotRows(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, std::vector<PetscInt> *rows) const;
   bool mirrored() const { return mirror_; }
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
@@ -49,6 +58,8 @@ private:
   // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
   // curv (optional): d2u_n/dn2 behind flat walls from the quadratic fit, by slot (0 at corners).
   PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr, int nc = Dim) const;
+  template <class F>
+  void forEachMirrorPoint(const Point<Dim> &x, F &&f) const;
 
   MPI_Comm                               comm_ = MPI_COMM_NULL;
   PetscBool                              mirror_ = PETSC_TRUE, ppe_ = PETSC_TRUE;

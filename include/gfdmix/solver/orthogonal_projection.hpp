@@ -1,0 +1,49 @@
+// The orthogonal projection (-projection orthogonal): u = u* - dt G p with p the least-squares
+// solution of G p = u*/dt, i.e. G^T G p = G^T u*/dt, where G is the projection gradient of fluid
+// pressures extended evenly to walls and dummies (the extension of WallMirror::applyEven). It is
+// the orthogonal projection onto the complement of G's range, so rho(P) = 1 and |P| = 1, and the
+// frozen step decays at every time step; its divergence is -G^T, consistent (second order) on a
+// lattice but not on a disordered cloud (tests/unit/test_projection_constructions.cpp,
+// docs/walls.md). So it is offered for fixed particles (-eulerian) only. It assumes walls without
+// normal velocity (the wall velocity enters only through the viscous term).
+//
+// Matrices (MatMPIAIJ, rows and columns in PPE numbering): Y, the identity on fluid rows, the
+// fluid-neighbour average on wall rows and the mirror fit's weights on dummy rows; X = Y Y (the
+// extension, with fluid columns only); G_e = G X; N = G_e^T G_e plus the identity on the rows of
+// walls and dummies, with the constant on fluid rows as its null space. On fixed particles all of
+// them are built once.
+#pragma once
+#include <gfdmix/gfd/operators.hpp>
+#include <gfdmix/solver/projection.hpp>
+#include <gfdmix/solver/wall_mirror.hpp>
+#include <petscksp.h>
+
+namespace gfdmix {
+
+template <int Dim>
+class OrthogonalProjection {
+public:
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+  bool           active() const { return active_; }
+  // Forms G_e and N for the current stencils (only when structureChanged or not yet built).
+  PetscErrorCode build(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const WallMirror<Dim> &mirror,
+                       const std::vector<PetscInt> &rowIndex, bool structureChanged);
+  // p on owned particles (fluid: the solution, warm-started from p; walls and dummies: its
+  // extension) for the fluid velocities u* (Dim per particle, owned entries read).
+  PetscErrorCode solve(const double *ustar, PetscReal dt, PetscBool warmStart, double *p, SolveStats *stats);
+  PetscErrorCode destroy();
+
+private:
+  PetscErrorCode extension(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const WallMirror<Dim> &mirror, const std::vector<PetscInt> &rowIndex, PetscInt lo);
+  PetscErrorCode gradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, Mat *G);
+  PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps);
+
+  MPI_Comm  comm_   = MPI_COMM_NULL;
+  bool      active_ = false;
+  PetscInt  n_      = 0; // owned particles (PPE rows of this rank)
+  Mat       X_ = nullptr, Ge_ = nullptr, N_ = nullptr;
+  Vec       u_ = nullptr, b_ = nullptr, x_ = nullptr, pall_ = nullptr;
+  KSP       ksp_ = nullptr;
+};
+
+} // namespace gfdmix
