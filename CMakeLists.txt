@@ -37,6 +37,7 @@ add_library(gfdmix_core
   src/solver/corner_subtraction.cpp
   src/solver/exact_rows.cpp
   src/solver/orthogonal_projection.cpp
+  src/solver/gradient_matrix.cpp
   src/solver/projection.cpp
   src/solver/remesh.cpp
   src/solver/time_step.cpp

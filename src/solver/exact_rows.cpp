@@ -1,6 +1,7 @@
 // Exact-projection PPE rows: E = D_f G through MatMatMult.
 #include <gfdmix/gfd/kernel.hpp>
 #include <gfdmix/solver/exact_rows.hpp>
+#include <gfdmix/solver/gradient_matrix.hpp>
 #include <gfdmix/solver/wall_jump.hpp>
 #include <algorithm>
 
@@ -87,51 +88,6 @@ PetscErrorCode ExactRows<Dim>::fillDivergence(const ParticleSet<Dim> &ps, const 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// G: (G p)_i = sum_k g_ik (p_i - p_j(k)) for fluid i; rows Dim * (PPE row) + d.
-template <int Dim>
-PetscErrorCode ExactRows<Dim>::fillGradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create)
-{
-  const NeighborList     &nl = *st.nl;
-  const PetscInt          n  = ps.numOwned();
-  std::vector<Point<Dim>> g;
-  std::vector<PetscInt>   cols;
-  std::vector<PetscScalar> vals;
-  PetscFunctionBeginUser;
-  if (create) {
-    std::vector<PetscInt> nd, no;
-    nl.countOwnedGhost(n, nd, no);
-    std::vector<PetscInt> rd(Dim * n, 0), ro(Dim * n, 0);
-    for (PetscInt i = 0; i < n; ++i)
-      if (isFluid(ps.kind[i]))
-        for (int d = 0; d < Dim; ++d) {
-          rd[Dim * i + d] = nd[i] + 1;
-          ro[Dim * i + d] = no[i];
-        }
-    PetscCall(MatDestroy(&G_));
-    PetscCall(MatCreateAIJ(comm_, Dim * n, n, PETSC_DETERMINE, PETSC_DETERMINE, 0, rd.data(), 0, ro.data(), &G_));
-    PetscCall(MatSetOption(G_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
-  }
-  for (PetscInt i = 0; i < n; ++i) {
-    if (!isFluid(ps.kind[i])) continue;
-    op.gradientRow(i, nullptr, g);
-    const PetscInt m = nl.rowSize(i);
-    cols.assign(m + 1, rowIndex[i]);
-    for (PetscInt k = 0; k < m; ++k) cols[k + 1] = rowIndex[nl.index[nl.offset[i] + k]];
-    for (int d = 0; d < Dim; ++d) {
-      vals.assign(m + 1, 0.0);
-      for (PetscInt k = 0; k < m; ++k) {
-        vals[0] += g[k][d];
-        vals[k + 1] = -g[k][d];
-      }
-      const PetscInt row = Dim * rowIndex[i] + d;
-      PetscCall(MatSetValues(G_, 1, &row, m + 1, cols.data(), vals.data(), INSERT_VALUES));
-    }
-  }
-  PetscCall(MatAssemblyBegin(G_, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(G_, MAT_FINAL_ASSEMBLY));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 template <int Dim>
 PetscErrorCode ExactRows<Dim>::build(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex,
                                      const double *wallVelocity, bool structureChanged)
@@ -146,7 +102,7 @@ PetscErrorCode ExactRows<Dim>::build(const ParticleSet<Dim> &ps, const Stencils<
     PetscCallMPI(MPI_Allreduce(&mine, &count_, 1, MPIU_INT, MPI_SUM, comm_));
   }
   PetscCall(fillDivergence(ps, st, op, rowIndex, create));
-  PetscCall(fillGradient(ps, st, op, rowIndex, create));
+  PetscCall(FillGradientMatrix(comm_, ps, st, op, rowIndex, create, &G_));
   if (create) {
     PetscCall(MatDestroy(&E_));
     PetscCall(MatMatMult(D_, G_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &E_));

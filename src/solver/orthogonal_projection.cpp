@@ -1,5 +1,6 @@
 // The orthogonal projection: G^T G p = G^T u*/dt with G the gradient of evenly extended pressures.
 #include <gfdmix/core/log_events.hpp>
+#include <gfdmix/solver/gradient_matrix.hpp>
 #include <gfdmix/solver/orthogonal_projection.hpp>
 
 namespace gfdmix {
@@ -68,47 +69,6 @@ PetscErrorCode OrthogonalProjection<Dim>::extension(const ParticleSet<Dim> &ps, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// G: (G p)_i = sum_k g_ik (p_i - p_j(k)) on fluid rows Dim * (PPE row) + d, as GfdOperators::gradient.
-template <int Dim>
-PetscErrorCode OrthogonalProjection<Dim>::gradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, Mat *G)
-{
-  PetscFunctionBeginUser;
-  const NeighborList   &nl = *st.nl;
-  std::vector<PetscInt> nd, no;
-  nl.countOwnedGhost(n_, nd, no);
-  std::vector<PetscInt> rd(Dim * n_, 0), ro(Dim * n_, 0);
-  for (PetscInt i = 0; i < n_; ++i)
-    if (isFluid(ps.kind[i]))
-      for (int d = 0; d < Dim; ++d) {
-        rd[Dim * i + d] = nd[i] + 1;
-        ro[Dim * i + d] = no[i];
-      }
-  PetscCall(MatCreateAIJ(comm_, Dim * n_, n_, PETSC_DETERMINE, PETSC_DETERMINE, 0, rd.data(), 0, ro.data(), G));
-  PetscCall(MatSetOption(*G, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
-  std::vector<Point<Dim>>  g;
-  std::vector<PetscInt>    cols;
-  std::vector<PetscScalar> vals;
-  for (PetscInt i = 0; i < n_; ++i) {
-    if (!isFluid(ps.kind[i])) continue;
-    op.gradientRow(i, nullptr, g);
-    const PetscInt m = nl.rowSize(i);
-    cols.assign(m + 1, rowIndex[i]);
-    for (PetscInt k = 0; k < m; ++k) cols[k + 1] = rowIndex[nl.index[nl.offset[i] + k]];
-    for (int d = 0; d < Dim; ++d) {
-      vals.assign(m + 1, 0.0);
-      for (PetscInt k = 0; k < m; ++k) {
-        vals[0] += g[k][d];
-        vals[k + 1] = -g[k][d];
-      }
-      const PetscInt row = Dim * rowIndex[i] + d;
-      PetscCall(MatSetValues(*G, 1, &row, m + 1, cols.data(), vals.data(), INSERT_VALUES));
-    }
-  }
-  PetscCall(MatAssemblyBegin(*G, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(*G, MAT_FINAL_ASSEMBLY));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 // N = G_e^T G_e, the identity on the rows of walls and dummies (their pressure is the extension),
 // and the fluid constant as null space.
 template <int Dim>
@@ -159,8 +119,8 @@ PetscErrorCode OrthogonalProjection<Dim>::build(const ParticleSet<Dim> &ps, cons
   if (rank == 0) lo = 0;
   for (PetscInt i = 0; i < n_; ++i) PetscCheck(rowIndex[i] == lo + i, PETSC_COMM_SELF, PETSC_ERR_PLIB, "PPE rows of owned particles must be contiguous");
   PetscCall(extension(ps, st, mirror, rowIndex, lo));
-  Mat G;
-  PetscCall(gradient(ps, st, op, rowIndex, &G));
+  Mat G = nullptr;
+  PetscCall(FillGradientMatrix(comm_, ps, st, op, rowIndex, true, &G));
   PetscCall(MatDestroy(&Ge_));
   PetscCall(MatMatMult(G, X_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Ge_));
   PetscCall(MatDestroy(&G));

@@ -58,7 +58,6 @@ public:
 private:
   bool           wantRow(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscInt i, const double *wallVelocity) const;
   PetscErrorCode fillDivergence(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create);
-  PetscErrorCode fillGradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, bool create);
 
   MPI_Comm          comm_ = MPI_COMM_NULL;
   ExactRowSet       set_  = ExactRowSet::None;

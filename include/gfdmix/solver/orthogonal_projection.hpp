@@ -35,7 +35,6 @@ public:
 
 private:
   PetscErrorCode extension(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const WallMirror<Dim> &mirror, const std::vector<PetscInt> &rowIndex, PetscInt lo);
-  PetscErrorCode gradient(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex, Mat *G);
   PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps);
 
   MPI_Comm  comm_   = MPI_COMM_NULL;
