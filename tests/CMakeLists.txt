@@ -56,6 +56,8 @@ if(GFDMIX_IO_PYTHON)
   set_tests_properties(tool_mac_richardson PROPERTIES TIMEOUT 60 LABELS "tools;np1")
   add_test(NAME tool_mac_swirl COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_mac_swirl.py)
   set_tests_properties(tool_mac_swirl PROPERTIES TIMEOUT 60 LABELS "tools;np1")
+  add_test(NAME tool_lattice_noise COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_lattice_noise.py)
+  set_tests_properties(tool_lattice_noise PROPERTIES TIMEOUT 60 LABELS "tools;np1")
   add_test(NAME tool_benchmark COMMAND ${GFDMIX_IO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_benchmark.py $<TARGET_FILE:gfdmix> ${CMAKE_CURRENT_BINARY_DIR}/tool_benchmark)
   set_tests_properties(tool_benchmark PROPERTIES TIMEOUT 60 LABELS "tools;np1" ENVIRONMENT "${GFDMIX_TEST_ENV}")
   # The two-phase cavity for 2 s on 2 ranks, then tools/mixture_cavity.py on its output.
