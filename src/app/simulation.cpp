@@ -454,30 +454,19 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(GetLogEvents(&ev));
   const PetscInt    n = ps_.numOwned();
   GfdOperators<Dim> op(ps_, st_);
-  if (orth_.active()) {
-    PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_));
-    PetscCall(orth_.solve(ustar_.data(), dt, ppe_.warmStart(), ps_.data(p_), &report_.ppe));
-    if (report_.ppe.reason < 0) {
-      PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
-                            KSPConvergedReasons[report_.ppe.reason], report_.ppe.iterations, (double)report_.ppe.residual));
-      PetscCall(fail(-1, "the orthogonal projection's solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
+  if (orth_.active()) PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_)); // replaces the PPE; its source is u* itself
+  else {
+    if (exact_.active()) {
+      PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
+      PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
+      PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+      if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
     }
-    PetscCall(halo_.refreshReals(ps_.data(p_), 1));
-    PetscReal amax = 0;
-    PetscCall(correctVelocity(dt, op, ps_.data(p_), &amax));
-    PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
-    PetscFunctionReturn(PETSC_SUCCESS);
+    PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
+    ppeRightHandSide(dt, op);
   }
-  if (exact_.active()) {
-    PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
-    PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
-    PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
-    if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
-  }
-  PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
-  ppeRightHandSide(dt, op);
   double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
-  PetscCall(solvePpe(phi, &report_.ppe));
+  PetscCall(solvePpe(dt, phi, &report_.ppe));
   if (phi_ >= 0) {
     double *p = ps_.data(p_);
     for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];
@@ -490,13 +479,15 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Solves the assembled PPE for rhs_ into x (warm start from x), counts fallbacks, and stops the run
-// with the solver's reason if it diverged; then x on the ghosts.
+// Solves the assembled PPE for rhs_ (with -projection orthogonal: its normal equations for u*) into
+// x (warm start from x), counts fallbacks, and stops the run with the solver's reason if it
+// diverged; then x on the ghosts.
 template <int Dim>
-PetscErrorCode Simulation<Dim>::solvePpe(double *x, SolveStats *stats)
+PetscErrorCode Simulation<Dim>::solvePpe(PetscReal dt, double *x, SolveStats *stats)
 {
   PetscFunctionBeginUser;
-  PetscCall(ppe_.solve(rhs_.data(), x, stats));
+  if (orth_.active()) PetscCall(orth_.solve(ustar_.data(), dt, ppe_.warmStart(), x, stats));
+  else PetscCall(ppe_.solve(rhs_.data(), x, stats));
   fallbacks_ += stats->fallbacks;
   if (stats->reason < 0) {
     PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
@@ -549,7 +540,7 @@ PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Di
   ppeRightHandSide(dt, op, false); // the first pass took the hydrostatic part
   again_.assign(ps_.numTotal(), 0.0);
   SolveStats stats;
-  PetscCall(solvePpe(again_.data(), &stats));
+  PetscCall(solvePpe(dt, again_.data(), &stats));
   report_.ppe.iterations += stats.iterations;
   report_.ppe.fallbacks += stats.fallbacks;
   double *p = ps_.data(p_);

@@ -82,7 +82,7 @@ private:
   PetscErrorCode buildStencils();
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
-  PetscErrorCode solvePpe(double *x, SolveStats *stats);
+  PetscErrorCode solvePpe(PetscReal dt, double *x, SolveStats *stats);
   PetscErrorCode correctVelocity(PetscReal dt, const GfdOperators<Dim> &op, const double *phi, PetscReal *amax);
   PetscErrorCode projectAgain(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
