@@ -108,12 +108,12 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(exact_.setFromOptions(comm));
   PetscCall(corner_.setFromOptions(comm));
   PetscCall(corner_.setUp(comm, *scene_, mirror_, scene_->termParameters().nu));
-  PetscCall(orth_.setFromOptions(comm));
+  PetscCall(orth_.setFromOptions(comm, scene_->spacing()));
   PetscCheck(!orth_.active() || opt_.eulerian, comm, PETSC_ERR_ARG_INCOMP,
-             "-projection orthogonal needs -eulerian: its divergence -G^T is consistent on a lattice, not on the disordered cloud of moving particles (docs/walls.md)");
+             "-projection %s needs -eulerian: its divergence -G^T is consistent on a lattice, not on the disordered cloud of moving particles (docs/walls.md)", orth_.name());
   PetscCheck(!orth_.active() || !(exact_.active() || corner_.active() || weightTerm_ || opt_.ppePasses > 1 || opt_.pressureIncrement > 0 || opt_.divergenceRelaxation > 0),
              comm, PETSC_ERR_SUP,
-             "-projection orthogonal replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0, -ppe_divergence_relaxation > 0 or a mixture; use -projection approximate");
+             "-projection %s replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0, -ppe_divergence_relaxation > 0 or a mixture; use -projection approximate", orth_.name());
   PetscCheck(!(opt_.divergenceRelaxation > 0 && (corner_.active() || exact_.active())), comm, PETSC_ERR_SUP,
              "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
@@ -126,7 +126,7 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
 
   PetscCall(scene_->createParticles(ps_, rank_, size_));
   PetscCall(setUpResolution());
-  PetscCheck(!orth_.active() || hField_ < 0, comm, PETSC_ERR_SUP, "-projection orthogonal takes every particle's volume equal: not on a graded cloud (-refine_levels 0)");
+  PetscCheck(!orth_.active() || hField_ < 0, comm, PETSC_ERR_SUP, "-projection %s takes every particle's volume equal: not on a graded cloud (-refine_levels 0)", orth_.name());
   PetscCall(mirror_.setUp(comm, *scene_, ps_, vel_, h_, hField_ >= 0 ? ps_.data(hField_) : nullptr));
   if (opt_.restart[0]) PetscCall(restart());
   PetscCall(decomp_.setUp(comm, scene_->domain(), support_ * (1 + opt_.skin / kKernelSupport)));

@@ -1,4 +1,5 @@
-// The orthogonal projection: G^T G p = G^T u*/dt with G the gradient of evenly extended pressures.
+// Projections with the adjoint pair (G, -G^T), G the gradient of evenly extended pressures:
+// orthogonal, G^T G p = G^T u*/dt; symmetric, K p = G^T u*/dt with K a compact Laplacian.
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/solver/gradient_matrix.hpp>
 #include <gfdmix/solver/orthogonal_projection.hpp>
@@ -6,17 +7,19 @@
 namespace gfdmix {
 
 template <int Dim>
-PetscErrorCode OrthogonalProjection<Dim>::setFromOptions(MPI_Comm comm)
+PetscErrorCode OrthogonalProjection<Dim>::setFromOptions(MPI_Comm comm, PetscReal spacing)
 {
-  const char *kinds[] = {"approximate", "orthogonal"};
-  PetscInt    kind    = active_ ? 1 : 0;
+  const char *kinds[] = {"approximate", "orthogonal", "symmetric"};
+  PetscInt    kind    = static_cast<PetscInt>(kind_);
   PetscFunctionBeginUser;
-  comm_ = comm;
+  comm_    = comm;
+  spacing_ = spacing;
   PetscOptionsBegin(comm, nullptr, "Projection", "gfdmix");
-  PetscCall(PetscOptionsEList("-projection", "Projection: approximate (the paper's PPE with the Laplacian of eq. 13) or orthogonal (G^T G p = G^T u*/dt: rho(P) = 1, consistent on a lattice only; needs -eulerian)",
-                              "gfdmix", kinds, 2, kinds[kind], &kind, nullptr));
+  PetscCall(PetscOptionsEList("-projection",
+                              "Projection: approximate (the paper's PPE with the Laplacian of eq. 13), orthogonal (G^T G p = G^T u*/dt: rho(P) = 1, consistent on a lattice only; needs -eulerian) or symmetric (K p = G^T u*/dt, K the nearest-neighbour Laplacian: P symmetric with eigenvalues in [0, 1]; needs -eulerian)",
+                              "gfdmix", kinds, 3, kinds[kind], &kind, nullptr));
   PetscOptionsEnd();
-  active_ = kind == 1;
+  kind_ = static_cast<Variant>(kind);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -69,24 +72,65 @@ PetscErrorCode OrthogonalProjection<Dim>::extension(const ParticleSet<Dim> &ps, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// N = G_e^T G_e, the identity on the rows of walls and dummies (their pressure is the extension),
-// and the fluid constant as null space.
+// K: sum over pairs of fluid particles closer than compactRadius_ dx of (p_i - p_j)^2 / r_ij^2,
+// the five-point Laplacian (times -1) on the lattice, with no pair across a wall (Neumann); the
+// identity on the rows of walls and dummies.
 template <int Dim>
-PetscErrorCode OrthogonalProjection<Dim>::normalMatrix(const ParticleSet<Dim> &ps)
+PetscErrorCode OrthogonalProjection<Dim>::compactLaplacian(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex)
+{
+  PetscFunctionBeginUser;
+  const NeighborList   &nl = *st.nl;
+  const double          rc = compactRadius_ * spacing_;
+  std::vector<PetscInt> dnz(n_, 1), onz(n_, 0);
+  auto                  paired = [&](PetscInt i, PetscInt j) { return j != i && isFluid(ps.kind[j]) && (ps.x[j] - ps.x[i]).norm() < rc; };
+  for (PetscInt i = 0; i < n_; ++i)
+    if (isFluid(ps.kind[i]))
+      for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
+        if (paired(i, nl.index[k])) (nl.index[k] < n_ ? dnz[i] : onz[i])++;
+  PetscCall(MatCreateAIJ(comm_, n_, n_, PETSC_DETERMINE, PETSC_DETERMINE, 0, dnz.data(), 0, onz.data(), &N_));
+  PetscCall(MatSetOption(N_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  for (PetscInt i = 0; i < n_; ++i) {
+    if (!isFluid(ps.kind[i])) {
+      PetscCall(MatSetValue(N_, rowIndex[i], rowIndex[i], 1.0, INSERT_VALUES));
+      continue;
+    }
+    double diag = 0;
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      if (!paired(i, j)) continue;
+      const double c = 1.0 / (ps.x[j] - ps.x[i]).squaredNorm();
+      diag += c;
+      PetscCall(MatSetValue(N_, rowIndex[i], rowIndex[j], -c, INSERT_VALUES));
+    }
+    PetscCheck(diag > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-projection symmetric: fluid particle gid %" PetscInt_FMT " has no fluid neighbour within %g dx", ps.gid[i], (double)compactRadius_);
+    PetscCall(MatSetValue(N_, rowIndex[i], rowIndex[i], diag, INSERT_VALUES));
+  }
+  PetscCall(MatAssemblyBegin(N_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(N_, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// N = G_e^T G_e (orthogonal) or K (symmetric), the identity on the rows of walls and dummies (their
+// pressure is the extension), and the fluid constant as null space.
+template <int Dim>
+PetscErrorCode OrthogonalProjection<Dim>::normalMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex)
 {
   PetscFunctionBeginUser;
   PetscCall(MatDestroy(&N_));
-  PetscCall(MatTransposeMatMult(Ge_, Ge_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &N_));
-  Mat      I;
-  PetscInt lo, hi;
-  PetscCall(MatCreateAIJ(comm_, n_, n_, PETSC_DETERMINE, PETSC_DETERMINE, 1, nullptr, 0, nullptr, &I));
-  PetscCall(MatGetOwnershipRange(I, &lo, &hi));
-  for (PetscInt i = 0; i < n_; ++i)
-    if (!isFluid(ps.kind[i])) PetscCall(MatSetValue(I, lo + i, lo + i, 1.0, INSERT_VALUES));
-  PetscCall(MatAssemblyBegin(I, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(I, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAXPY(N_, 1.0, I, DIFFERENT_NONZERO_PATTERN));
-  PetscCall(MatDestroy(&I));
+  if (kind_ == Variant::Symmetric) PetscCall(compactLaplacian(ps, st, rowIndex));
+  else {
+    PetscCall(MatTransposeMatMult(Ge_, Ge_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &N_));
+    Mat      I;
+    PetscInt lo, hi;
+    PetscCall(MatCreateAIJ(comm_, n_, n_, PETSC_DETERMINE, PETSC_DETERMINE, 1, nullptr, 0, nullptr, &I));
+    PetscCall(MatGetOwnershipRange(I, &lo, &hi));
+    for (PetscInt i = 0; i < n_; ++i)
+      if (!isFluid(ps.kind[i])) PetscCall(MatSetValue(I, lo + i, lo + i, 1.0, INSERT_VALUES));
+    PetscCall(MatAssemblyBegin(I, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(I, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAXPY(N_, 1.0, I, DIFFERENT_NONZERO_PATTERN));
+    PetscCall(MatDestroy(&I));
+  }
   Vec          z;
   PetscScalar *a;
   PetscCall(MatCreateVecs(N_, &z, nullptr));
@@ -124,7 +168,7 @@ PetscErrorCode OrthogonalProjection<Dim>::build(const ParticleSet<Dim> &ps, cons
   PetscCall(MatDestroy(&Ge_));
   PetscCall(MatMatMult(G, X_, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Ge_));
   PetscCall(MatDestroy(&G));
-  PetscCall(normalMatrix(ps));
+  PetscCall(normalMatrix(ps, st, rowIndex));
   for (Vec *v : {&u_, &b_, &x_, &pall_}) PetscCall(VecDestroy(v));
   PetscCall(MatCreateVecs(Ge_, &x_, &u_));
   PetscCall(VecDuplicate(x_, &b_));

@@ -12,6 +12,12 @@
 // extension, with fluid columns only); G_e = G X; N = G_e^T G_e plus the identity on the rows of
 // walls and dummies, with the constant on fluid rows as its null space. On fixed particles all of
 // them are built once.
+//
+// -projection symmetric keeps G_e and the source G_e^T u*/dt and replaces G_e^T G_e by K, the
+// nearest-neighbour (five-point on a lattice) Laplacian of the fluid pressures with no pair across
+// a wall: the cell-centred approximate projection of Almgren, Bell & Szymczak (SIAM J. Sci. Comput.
+// 17, 1996) on particles. P = I - G_e K^-1 G_e^T is symmetric and positive semi-definite, and its
+// eigenvalues lie in [0, 1] where G_e^T G_e <= 2 K (measured: [0.01, 1] on the cavity's clouds).
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/projection.hpp>
@@ -23,8 +29,11 @@ namespace gfdmix {
 template <int Dim>
 class OrthogonalProjection {
 public:
-  PetscErrorCode setFromOptions(MPI_Comm comm);
-  bool           active() const { return active_; }
+  enum class Variant { Approximate, Orthogonal, Symmetric };
+  // spacing: the cloud's dx (the compact Laplacian pairs particles closer than 1.3 dx).
+  PetscErrorCode setFromOptions(MPI_Comm comm, PetscReal spacing);
+  bool           active() const { return kind_ != Variant::Approximate; }
+  const char    *name() const { return kind_ == Variant::Symmetric ? "symmetric" : "orthogonal"; }
   // Forms G_e and N for the current stencils (only when structureChanged or not yet built).
   PetscErrorCode build(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const WallMirror<Dim> &mirror,
                        const std::vector<PetscInt> &rowIndex, bool structureChanged);
@@ -35,10 +44,13 @@ public:
 
 private:
   PetscErrorCode extension(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const WallMirror<Dim> &mirror, const std::vector<PetscInt> &rowIndex, PetscInt lo);
-  PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps);
+  PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex);
+  PetscErrorCode compactLaplacian(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex);
 
   MPI_Comm  comm_   = MPI_COMM_NULL;
-  bool      active_ = false;
+  Variant   kind_          = Variant::Approximate;
+  PetscReal spacing_       = 0;
+  PetscReal compactRadius_ = 1.3; // in dx: the four lattice neighbours, not the diagonal ones
   PetscInt  n_      = 0; // owned particles (PPE rows of this rank)
   Mat       X_ = nullptr, Ge_ = nullptr, N_ = nullptr;
   Vec       u_ = nullptr, b_ = nullptr, x_ = nullptr, pall_ = nullptr;
