@@ -255,6 +255,8 @@ TEST(CavityRun, DistributedEqualsSerialWithRemeshOnAGradedCloud) { CheckDistribu
 // departure point, which lies off the particle.
 // -projection orthogonal: its extension matrix holds the mirror fits, whose supports cross ranks.
 TEST(CavityRun, DistributedEqualsSerialWithOrthogonalProjection) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection orthogonal"); }
+// -projection symmetric: the same extension, and a compact Laplacian whose pairs cross ranks.
+TEST(CavityRun, DistributedEqualsSerialWithSymmetricProjection) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection symmetric"); }
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction"); }
 
 // On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at

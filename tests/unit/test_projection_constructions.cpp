@@ -2,7 +2,7 @@
 // issue point 9: the projection's spectral radius). gfdmix's projection is the paper's approximate
 // one, P = I - G A^-1 D with A the eq. 13 Laplacian: consistent on disordered clouds, but A is not
 // D G, and P has real eigenvalues slightly above 1 (+2e-3) next to the walls that do not shrink as
-// the spacing does. The two exact alternatives measured here have rho(P) = 1 by construction:
+// the spacing does. The alternatives measured here have rho(P) = 1 by construction:
 //  - orthogonal: P = I - G (G^T G)^+ G^T, the pressure extended evenly to walls and dummies. Its
 //    step P (I + dt T) is stable at every time step, but its divergence, -G^T, is consistent only
 //    on a lattice: on a cloud jittered by 0.2 dx it changes a smooth solenoidal field by 50-60 %,
@@ -10,6 +10,9 @@
 //  - oblique with the projection's own divergence: P = I - G (D G)^+ D, idempotent and consistent,
 //    but |P| reaches 30-100 (the checkerboard modes of D G) and its step grows on a jittered cloud
 //    at dx = 0.05.
+//  - symmetric: P = I - G K^-1 G^T with K the nearest-neighbour Laplacian (-projection symmetric):
+//    eigenvalues in [0, 1], more consistent than either on the lattice, bounded but not converging
+//    on the jittered cloud.
 // So rho(P) <= 1 with consistency on disordered clouds needs a divergence and gradient that are
 // adjoint and consistent at once (a summation-by-parts or mimetic pair), which gfdmix does not have.
 #include <gfdmix/app/simulation.hpp>
@@ -77,6 +80,22 @@ Eigen::MatrixXd Oblique(const Pieces &pc)
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(pc.D * pc.G);
   cod.setThreshold(1e-10);
   return Eigen::MatrixXd::Identity(pc.G.rows(), pc.G.rows()) - pc.G * cod.pseudoInverse() * pc.D;
+}
+
+// The symmetric approximate projection I - G K^-1 G^T with K the nearest-neighbour Laplacian of the
+// fluid pressures (pairs closer than 1.3 dx, weight 1 / r^2), built here from the positions alone.
+Eigen::MatrixXd Symmetric(const Pieces &pc, double dx)
+{
+  const Eigen::Index np = pc.G.cols();
+  Eigen::MatrixXd    K  = Eigen::MatrixXd::Constant(np, np, 1.0 / np); // the constant pressure
+  for (Eigen::Index i = 0; i < np; ++i)
+    for (Eigen::Index j = 0; j < np; ++j) {
+      const double r2 = std::pow(pc.x[i] - pc.x[j], 2) + std::pow(pc.y[i] - pc.y[j], 2);
+      if (i == j || r2 >= std::pow(1.3 * dx, 2)) continue;
+      K(i, j) -= 1 / r2;
+      K(i, i) += 1 / r2;
+    }
+  return Eigen::MatrixXd::Identity(pc.G.rows(), pc.G.rows()) - pc.G * K.ldlt().solve(pc.G.transpose());
 }
 
 double Rho(const Eigen::MatrixXd &m)
@@ -214,6 +233,37 @@ TEST(ProjectionConstructions, ApproximateProjectionGrowthDoesNotShrinkWithSpacin
   EXPECT_GT(growth[1], 0.5 * growth[0]);
 }
 
+// Where it grows: the eigenvector of the largest eigenvalue is a wall-normal velocity that alternates
+// from particle to particle along the walls, in the first fluid row (the eigenvalues next below
+// it, 1.0018, 1.0014, ..., are the same pattern with other envelopes). Its share of the
+// eigenvector's energy in the first row's wall-normal components is measured 0.82.
+TEST(ProjectionConstructions, ApproximateProjectionGrowsOnAlternatingWallNormalModes)
+{
+  const double dx = 0.1;
+  const Pieces pc = Build("-dx 0.1 -re 1000", 0.01, true);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(pc.P, true);
+  Eigen::Index                        top;
+  es.eigenvalues().cwiseAbs().maxCoeff(&top);
+  Eigen::VectorXd v = es.eigenvectors().col(top).real();
+  v /= v.norm();
+  double normalRow = 0, alternating = 0, pairs = 0;
+  for (Eigen::Index a = 0; a < pc.x.size(); ++a) {
+    const bool left = pc.x[a] < dx, right = pc.x[a] > 1 - dx, bottom = pc.y[a] < dx, top_ = pc.y[a] > 1 - dx;
+    if (left || right) normalRow += v[2 * a] * v[2 * a];
+    if (bottom || top_) normalRow += v[2 * a + 1] * v[2 * a + 1];
+    if (!(left || right) || bottom || top_) continue;
+    for (Eigen::Index b = 0; b < pc.x.size(); ++b) // the next particle up the same wall
+      if (std::abs(pc.x[b] - pc.x[a]) < 1e-9 && std::abs(pc.y[b] - pc.y[a] - dx) < 1e-9 && pc.y[b] < 1 - dx) {
+        pairs += 1;
+        alternating += v[2 * a] * v[2 * b] < 0;
+      }
+  }
+  PetscPrintf(PETSC_COMM_WORLD, "[gfdmix projection, lattice dx 0.1] top eigenvalue %.6f: first-row wall-normal energy %.3f, sign changes along the side walls %.0f of %.0f\n",
+              es.eigenvalues()[top].real(), normalRow, alternating, pairs);
+  EXPECT_GT(normalRow, 0.75);
+  EXPECT_EQ(alternating, pairs);
+}
+
 // A pair adjoint in a local inner product: G = -M^-1 D^T with one 2x2 block M_i per particle,
 // chosen so that G is exact for linear pressures (M_i = -sum_j D_ji^T x_j^T). Such an M would make
 // P = I - G (D G)^+ D an M-orthogonal projection that is also consistent. It is not positive next
@@ -274,4 +324,43 @@ TEST(ProjectionConstructions, SolverOrthogonalProjectionIsTheDenseOne)
     PetscPrintf(PETSC_COMM_WORLD, "[solver's orthogonal projection %s] max |P_solver - P_dense| = %.2e\n", cloud, diff);
     EXPECT_LT(diff, 1e-8);
   }
+}
+
+// -projection symmetric: the pair (G, -G^T) with a compact Laplacian K instead of G^T G, the
+// particle form of the cell-centred approximate projection (Almgren, Bell & Szymczak 1996). The
+// solver's equals the dense construction; P is symmetric with eigenvalues in [0, 1] (measured
+// 0.04 ... 1 at dx = 0.1), so its step does not grow at any time step (dt down to CFL 0.0125 here).
+// Consistency: on the lattice 5.1e-3 -> 1.4e-3 from dx = 0.1 to 0.05 (better than either projection
+// above); on the jittered cloud 3.6e-2 and 4.1e-2, bounded where the orthogonal one removes half of
+// the field, but not converging: -G^T is no divergence there.
+TEST(ProjectionConstructions, SymmetricProjection)
+{
+  double lattice[2], jittered[2];
+  for (int k = 0; k < 2; ++k) {
+    const double dx = k == 0 ? 0.1 : 0.05;
+    for (const char *cloud : {"", "-jitter 0.2"}) {
+      const std::string opts = "-dx " + std::to_string(dx) + " -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection symmetric " + cloud;
+      const Pieces      pc   = Build(opts, 0.2 * dx, k == 0);
+      const Eigen::MatrixXd P = Symmetric(pc, dx);
+      (*cloud ? jittered : lattice)[k] = SolenoidalChange(P, pc);
+      if (k > 0) continue;
+      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (P + P.transpose())).eigenvalues();
+      const double          diff = (pc.P - P).cwiseAbs().maxCoeff();
+      PetscPrintf(PETSC_COMM_WORLD, "[symmetric, %s] max |P_solver - P_dense| = %.2e, |P - P^T| = %.1e, eigenvalues %.3f ... %.15f\n", opts.c_str(), diff,
+                  (P - P.transpose()).cwiseAbs().maxCoeff(), ev.minCoeff(), ev.maxCoeff());
+      EXPECT_LT(diff, 1e-8);
+      EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-10);
+      EXPECT_GT(ev.minCoeff(), -1e-12);
+      EXPECT_LT(ev.maxCoeff(), 1 + 1e-12);
+      for (double dt : {0.02, 0.00125}) {
+        const double rs = Rho(P * Build(opts, dt, false).A);
+        PetscPrintf(PETSC_COMM_WORLD, "[symmetric, %s, dt %g] rho(S) - 1 = %.3e\n", opts.c_str(), dt, rs - 1);
+        EXPECT_LE(rs, 1 + 1e-9);
+      }
+    }
+  }
+  PetscPrintf(PETSC_COMM_WORLD, "[symmetric] |Pu - u|/|u|: lattice %.3e -> %.3e, jittered %.3e -> %.3e (dx 0.1 -> 0.05)\n", lattice[0], lattice[1], jittered[0], jittered[1]);
+  EXPECT_LT(lattice[1], lattice[0] / 2.5);
+  EXPECT_LT(jittered[1], 0.1);
+  EXPECT_GT(jittered[1], 0.5 * jittered[0]); // no convergence on the disordered cloud
 }

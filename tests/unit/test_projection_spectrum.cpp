@@ -190,15 +190,20 @@ TEST(ProjectionSpectrum, NarrowKernelHybridRowsParticlesFromARun) { CheckSet("-h
 // about a flow (150 steps of the remeshed Re = 1000 run) the remeshed step grows (rho(S) - 1 =
 // +6.6e-3 at CFL 0.2, +2.5e-3 at dt = 0.005; Re = 100: -1.6e-2): its re-sampling is not damped by
 // this projection as it is by the approximate one (-8.1e-4, RemeshedStepParticlesFromARun).
-void CheckOrthogonal(const char *set, PetscInt steps)
+// -projection symmetric (the same pair with the nearest-neighbour Laplacian) likewise: P is
+// symmetric with eigenvalues in [0, 1].
+void CheckAdjointPair(const char *projection, const char *set, PetscInt steps)
 {
   for (const char *re : {"-re 100", "-re 1000"}) {
-    const std::string opts = std::string("-scene cavity -dx 0.1 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection orthogonal ") + re + " " + set;
+    const std::string opts = std::string("-scene cavity -dx 0.1 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection ") + projection + " " + re + " " + set;
     const Radii       r    = Measure(opts.c_str(), steps, 0.02);
     EXPECT_LE(r.P, 1 + 1e-12) << opts;
     EXPECT_LE(r.S, 1 + 1e-9) << opts;
   }
 }
-TEST(ProjectionSpectrum, OrthogonalProjectionRegularLattice) { CheckOrthogonal("", 0); }
-TEST(ProjectionSpectrum, OrthogonalProjectionJitteredCloud) { CheckOrthogonal("-jitter 0.2", 0); }
-TEST(DISABLED_ProjectionSpectrumOrthogonal, RemeshedStepParticlesFromARun) { CheckOrthogonal("", 150); }
+TEST(ProjectionSpectrum, OrthogonalProjectionRegularLattice) { CheckAdjointPair("orthogonal", "", 0); }
+TEST(ProjectionSpectrum, OrthogonalProjectionJitteredCloud) { CheckAdjointPair("orthogonal", "-jitter 0.2", 0); }
+TEST(DISABLED_ProjectionSpectrumOrthogonal, RemeshedStepParticlesFromARun) { CheckAdjointPair("orthogonal", "", 150); }
+TEST(ProjectionSpectrum, SymmetricProjectionRegularLattice) { CheckAdjointPair("symmetric", "", 0); }
+TEST(ProjectionSpectrum, SymmetricProjectionJitteredCloud) { CheckAdjointPair("symmetric", "-jitter 0.2", 0); }
+TEST(DISABLED_ProjectionSpectrumSymmetric, RemeshedStepParticlesFromARun) { CheckAdjointPair("symmetric", "", 150); }
