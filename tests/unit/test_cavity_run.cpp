@@ -257,6 +257,11 @@ TEST(CavityRun, DistributedEqualsSerialWithRemeshOnAGradedCloud) { CheckDistribu
 TEST(CavityRun, DistributedEqualsSerialWithOrthogonalProjection) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection orthogonal"); }
 // -projection symmetric: the same extension, and a compact Laplacian whose pairs cross ranks.
 TEST(CavityRun, DistributedEqualsSerialWithSymmetricProjection) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection symmetric"); }
+// ... and with the eq. 13 weights and the odd extension, whose dummies read a wall pressure on the foot of their mirror line.
+TEST(CavityRun, DistributedEqualsSerialWithSymmetricProjectionVariants)
+{
+  CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection symmetric -projection_laplacian kernel -projection_extension_odd");
+}
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction"); }
 
 // On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at

@@ -207,3 +207,15 @@ TEST(DISABLED_ProjectionSpectrumOrthogonal, RemeshedStepParticlesFromARun) { Che
 TEST(ProjectionSpectrum, SymmetricProjectionRegularLattice) { CheckAdjointPair("symmetric", "", 0); }
 TEST(ProjectionSpectrum, SymmetricProjectionJitteredCloud) { CheckAdjointPair("symmetric", "-jitter 0.2", 0); }
 TEST(DISABLED_ProjectionSpectrumSymmetric, RemeshedStepParticlesFromARun) { CheckAdjointPair("symmetric", "", 150); }
+// Its variants: the eq. 13 weights in K, and the wall pressures as unknowns with the dummies odd about them.
+TEST(ProjectionSpectrum, SymmetricProjectionVariantsRegularLattice)
+{
+  CheckAdjointPair("symmetric -projection_laplacian kernel", "", 0);
+  CheckAdjointPair("symmetric -projection_extension_odd", "", 0);
+  CheckAdjointPair("orthogonal -projection_extension_odd", "", 0);
+}
+TEST(ProjectionSpectrum, SymmetricProjectionVariantsJitteredCloud)
+{
+  CheckAdjointPair("symmetric -projection_laplacian kernel -projection_extension_odd", "-jitter 0.2", 0);
+  CheckAdjointPair("orthogonal -projection_extension_odd", "-jitter 0.2", 0);
+}

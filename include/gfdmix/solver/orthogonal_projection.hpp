@@ -18,6 +18,12 @@
 // a wall: the cell-centred approximate projection of Almgren, Bell & Szymczak (SIAM J. Sci. Comput.
 // 17, 1996) on particles. P = I - G_e K^-1 G_e^T is symmetric and positive semi-definite, and its
 // eigenvalues lie in [0, 1] where G_e^T G_e <= 2 K (measured: [0.01, 1] on the cavity's clouds).
+// -projection_laplacian kernel takes K's weights from eq. 13 instead of 1/r^2 for the nearest pairs.
+//
+// -projection_extension_odd: the wall pressures are unknowns too, and a dummy's pressure is
+// 2 p_foot - p(x_m) (p_foot the wall particle at the foot of its mirror line, p(x_m) the mirror
+// fit), so that the constant on fluid and walls is the null space and G_e^T sees flow into a wall.
+// Every variant is a diagnostic: at Re = 1000 none forms the cavity's vortex (docs/walls.md).
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/projection.hpp>
@@ -44,13 +50,18 @@ public:
 
 private:
   PetscErrorCode extension(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const WallMirror<Dim> &mirror, const std::vector<PetscInt> &rowIndex, PetscInt lo);
-  PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex);
-  PetscErrorCode compactLaplacian(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const std::vector<PetscInt> &rowIndex);
+  PetscErrorCode feet(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const WallMirror<Dim> &mirror, std::vector<PetscInt> *foot) const;
+  // Pressure unknowns: fluid particles, and with the odd extension the wall particles too.
+  bool unknown(const ParticleSet<Dim> &ps, PetscInt i) const { return isFluid(ps.kind[i]) || (oddExtension_ && ps.kind[i] == static_cast<int>(Kind::Wall)); }
+  PetscErrorCode normalMatrix(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex);
+  PetscErrorCode compactLaplacian(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const std::vector<PetscInt> &rowIndex);
 
   MPI_Comm  comm_   = MPI_COMM_NULL;
   Variant   kind_          = Variant::Approximate;
   PetscReal spacing_       = 0;
   PetscReal compactRadius_ = 1.3; // in dx: the four lattice neighbours, not the diagonal ones
+  bool      kernelLaplacian_ = false;
+  PetscBool oddExtension_    = PETSC_FALSE;
   PetscInt  n_      = 0; // owned particles (PPE rows of this rank)
   Mat       X_ = nullptr, Ge_ = nullptr, N_ = nullptr;
   Vec       u_ = nullptr, b_ = nullptr, x_ = nullptr, pall_ = nullptr;

@@ -51,6 +51,8 @@ public:
   PetscErrorCode fitWeights(const ParticleSet<Dim> &ps, std::vector<FitWeight> *out) const;
   // The global row (rowIndex of its owner) of each slot's dummy, on every rank. Collective.
   PetscErrorCode slotRows(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, std::vector<PetscInt> *rows) const;
+  // The mirror point of dummy gid (every rank holds all of them).
+  Point<Dim> mirrorPoint(PetscInt gid) const { return xm_[slot_.at(gid)]; }
   bool mirrored() const { return mirror_; }
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
