@@ -28,9 +28,11 @@ struct Pieces {
   Eigen::MatrixXd A, G, D, P; // predictor, gradient, divergence; P: gfdmix's projection (if asked)
   Eigen::VectorXd solenoidal;  // psi = sin^2(pi x) sin^2(pi y) at the fluid particles, zero on the walls
   Eigen::VectorXd x, y;        // fluid positions, in the order of the pieces
+  Eigen::VectorXd state;       // the fluid velocities when the pieces were taken
 };
 
-Pieces Build(const std::string &options, double dt, bool withPaper)
+// steps: time steps taken before the pieces (a flow to measure projections on).
+Pieces Build(const std::string &options, double dt, bool withPaper, PetscInt steps = 0)
 {
   Pieces pc;
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
@@ -38,6 +40,7 @@ Pieces Build(const std::string &options, double dt, bool withPaper)
   EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_constructions_output -t_end 100 -ppe_ksp_rtol 1e-12 -ppe_warm_start 0"), 0);
   Simulation<2> sim;
   EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
+  for (PetscInt k = 0; k < steps; ++k) EXPECT_EQ(sim.step(), 0);
   std::vector<double> A, G, D, P;
   PetscInt            nu = 0, np = 0, n = 0;
   EXPECT_EQ(sim.frozenPieces(dt, &A, &G, &D, &nu, &np), 0);
@@ -50,8 +53,10 @@ Pieces Build(const std::string &options, double dt, bool withPaper)
   }
   const ParticleSet<2> &ps = sim.particles();
   pc.solenoidal.resize(nu);
+  pc.state.resize(nu);
   pc.x.resize(np);
   pc.y.resize(np);
+  const double *vel = ps.data(ps.fieldIndex("velocity"));
   const double pi = M_PI;
   PetscInt     a  = 0;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
@@ -61,6 +66,8 @@ Pieces Build(const std::string &options, double dt, bool withPaper)
     const double sx = std::sin(pi * ps.x[i][0]), sy = std::sin(pi * ps.x[i][1]);
     pc.solenoidal[2 * a]     = 2 * pi * sx * sx * sy * std::cos(pi * ps.x[i][1]);
     pc.solenoidal[2 * a + 1] = -2 * pi * sy * sy * sx * std::cos(pi * ps.x[i][0]);
+    pc.state[2 * a]          = vel[2 * i];
+    pc.state[2 * a + 1]      = vel[2 * i + 1];
     ++a;
   }
   EXPECT_EQ(sim.destroy(), 0);
@@ -363,4 +370,118 @@ TEST(ProjectionConstructions, SymmetricProjection)
   EXPECT_LT(lattice[1], lattice[0] / 2.5);
   EXPECT_LT(jittered[1], 0.1);
   EXPECT_GT(jittered[1], 0.5 * jittered[0]); // no convergence on the disordered cloud
+}
+
+// The classical adjoint pair on the lattice, for comparison: second-order summation-by-parts
+// differences on the nodes {0, 1/2, 3/2, ..., n - 1/2, n} dx in each direction (norm H: trapezoid
+// weights, one-sided at the ends), whose wall nodes (the feet of the fluid columns; not gfdmix
+// particles) carry the wall velocity, and the five-point Laplacian with the same cell widths as K.
+struct Sbp {
+  Eigen::MatrixXd G, Div, K; // fluid velocities from node pressures; node divergence of fluid velocities
+  Eigen::VectorXd Hu;        // the norm's weight of each fluid velocity component
+};
+
+Sbp LatticeSbp(const Pieces &pc)
+{
+  const int nf = static_cast<int>(pc.x.size()), n = static_cast<int>(std::lround(std::sqrt(nf))), m = n + 2, N = m * m;
+  const double dx = 1.0 / n;
+  std::vector<double> z(m), h(m);
+  for (int k = 0; k < m; ++k) z[k] = k == 0 ? 0 : (k == m - 1 ? 1 : (k - 0.5) * dx);
+  for (int k = 0; k < m; ++k) h[k] = 0.5 * (z[std::min(k + 1, m - 1)] - z[std::max(k - 1, 0)]);
+  Eigen::MatrixXd D1 = Eigen::MatrixXd::Zero(m, m); // H^-1 Q, Q + Q^T = diag(-1, 0, ..., 0, 1)
+  for (int k = 0; k < m; ++k) {
+    if (k + 1 < m) D1(k, k + 1) += 0.5 / h[k];
+    if (k > 0) D1(k, k - 1) -= 0.5 / h[k];
+    if (k == 0 || k == m - 1) D1(k, k) += (k == 0 ? -0.5 : 0.5) / h[k];
+  }
+  std::vector<int> fluid(static_cast<size_t>(m) * m, -1); // node (kx, ky) -> fluid index
+  for (int a = 0; a < nf; ++a) fluid[static_cast<size_t>(std::lround(pc.x[a] / dx + 0.5)) * m + std::lround(pc.y[a] / dx + 0.5)] = a;
+  Sbp s;
+  s.G   = Eigen::MatrixXd::Zero(2 * nf, N);
+  s.Div = Eigen::MatrixXd::Zero(N, 2 * nf);
+  s.K   = Eigen::MatrixXd::Constant(N, N, 1e-3 / N); // the constant pressure
+  s.Hu.resize(2 * nf);
+  for (int kx = 0; kx < m; ++kx)
+    for (int ky = 0; ky < m; ++ky) {
+      const int a = fluid[kx * m + ky];
+      if (a >= 0) s.Hu[2 * a] = s.Hu[2 * a + 1] = h[kx] * h[ky];
+      for (int l = 0; l < m; ++l) {
+        if (a >= 0) {
+          s.G(2 * a, l * m + ky) += D1(kx, l);
+          s.G(2 * a + 1, kx * m + l) += D1(ky, l);
+        }
+        if (fluid[l * m + ky] >= 0) s.Div(kx * m + ky, 2 * fluid[l * m + ky]) += D1(kx, l);
+        if (fluid[kx * m + l] >= 0) s.Div(kx * m + ky, 2 * fluid[kx * m + l] + 1) += D1(ky, l);
+      }
+      for (int e = 0; e < 2; ++e) { // the edges to (kx + 1, ky) and (kx, ky + 1)
+        const int b = e == 0 ? (kx + 1) * m + ky : kx * m + ky + 1;
+        if ((e == 0 ? kx : ky) + 1 >= m) continue;
+        const double w = e == 0 ? h[ky] / (z[kx + 1] - z[kx]) : h[kx] / (z[ky + 1] - z[ky]);
+        s.K(kx * m + ky, kx * m + ky) += w;
+        s.K(b, b) += w;
+        s.K(kx * m + ky, b) -= w;
+        s.K(b, kx * m + ky) -= w;
+      }
+    }
+  return s;
+}
+
+// The pair is adjoint (div = -H^-1 G^T H to round-off) and its symmetric projection has
+// eigenvalues in [0, 1] in the H inner product; its change of the solenoidal field is 2.8e-2 and
+// 8.5e-3 at dx = 0.1 and 0.05 (the GFD-based symmetric projection's: 5.1e-3 and 1.4e-3).
+TEST(ProjectionConstructions, LatticeSummationByPartsPair)
+{
+  double change[2];
+  for (int k = 0; k < 2; ++k) {
+    const Pieces          pc = Build(k == 0 ? "-dx 0.1 -re 1000" : "-dx 0.05 -re 1000", 0.01, false);
+    const Sbp             s  = LatticeSbp(pc);
+    const Eigen::MatrixXd Ht = s.G.transpose() * s.Hu.asDiagonal(); // G^T H
+    const Eigen::MatrixXd P  = Eigen::MatrixXd::Identity(s.G.rows(), s.G.rows()) - s.G * s.K.ldlt().solve(Ht);
+    const Eigen::MatrixXd Sh = s.Hu.cwiseSqrt().asDiagonal() * P * s.Hu.cwiseSqrt().cwiseInverse().asDiagonal();
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Sh + Sh.transpose())).eigenvalues();
+    // adjointness: G^T H_u = -H_n Div with H_n diagonal (the nodes' weights): read each H_n from the
+    // row's largest entry, then check every entry
+    Eigen::VectorXd hn(s.Div.rows());
+    for (Eigen::Index r = 0; r < s.Div.rows(); ++r) {
+      Eigen::Index c;
+      hn[r] = s.Div.row(r).cwiseAbs().maxCoeff(&c) > 0 ? -Ht(r, c) / s.Div(r, c) : 0; // the corners see no fluid velocity
+    }
+    const double adj = (Ht + hn.asDiagonal() * s.Div).cwiseAbs().maxCoeff() / Ht.cwiseAbs().maxCoeff();
+    const Eigen::VectorXd d = P * pc.solenoidal - pc.solenoidal;
+    change[k] = std::sqrt(d.dot(s.Hu.asDiagonal() * d) / pc.solenoidal.dot(s.Hu.asDiagonal() * pc.solenoidal));
+    PetscPrintf(PETSC_COMM_WORLD, "[lattice SBP pair, dx %s] |G^T H + H div| / |G^T H| = %.1e, |S - S^T| = %.1e, eigenvalues %.3f ... %.15f, |Pu - u|_H / |u|_H = %.3e\n", k == 0 ? "0.1" : "0.05", adj,
+                (Sh - Sh.transpose()).cwiseAbs().maxCoeff(), ev.minCoeff(), ev.maxCoeff(), change[k]);
+    EXPECT_LT(adj, 1e-12);
+    EXPECT_GT(ev.minCoeff(), -1e-12);
+    EXPECT_LT(ev.maxCoeff(), 1 + 1e-12);
+  }
+  EXPECT_LT(change[1], 0.6 * change[0]);
+}
+
+// What each projection takes from a Re = 1000 flow per step (the fraction of its kinetic energy),
+// on the state after 2000 steps (t = 20) of gfdmix's projection at dx = 0.05, fixed particles,
+// remeshed step: the symmetric projection with gfdmix's gradient 0.63 %, the lattice SBP pair's
+// symmetric projection 0.87 % and its orthogonal one 2.5 %, most of it next to the walls, where the
+// one or two particles of the wall layers make every discrete divergence of the right flow large.
+// gfdmix's projection carries that divergence instead, and forms the vortex. About 40 s; run with
+// --gtest_also_run_disabled_tests.
+TEST(DISABLED_ProjectionConstructions, EnergyTakenFromARe1000Flow)
+{
+  const Pieces pc = Build("-dx 0.05 -re 1000 -eulerian -eulerian_convection remesh -t_end 20", 0.01, false, 2000);
+  const Sbp    s  = LatticeSbp(pc);
+  auto         taken = [&](const Eigen::MatrixXd &P, const Eigen::VectorXd &w) {
+    const Eigen::VectorXd pu = P * pc.state;
+    return 1 - pu.dot(w.asDiagonal() * pu) / pc.state.dot(w.asDiagonal() * pc.state);
+  };
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(pc.state.size());
+  const double          gfd = taken(Symmetric(pc, 0.05), one);
+  const Eigen::MatrixXd Ht  = s.G.transpose() * s.Hu.asDiagonal();
+  const double          sbp = taken(Eigen::MatrixXd::Identity(s.G.rows(), s.G.rows()) - s.G * s.K.ldlt().solve(Ht), s.Hu);
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Ht * s.G);
+  cod.setThreshold(1e-10);
+  const double sbpOrth = taken(Eigen::MatrixXd::Identity(s.G.rows(), s.G.rows()) - s.G * cod.pseudoInverse() * Ht, s.Hu);
+  PetscPrintf(PETSC_COMM_WORLD, "[Re = 1000 flow, dx 0.05, t = 20] kinetic energy taken per step: symmetric (gfdmix's gradient) %.2e, SBP symmetric %.2e, SBP orthogonal %.2e\n", gfd, sbp, sbpOrth);
+  EXPECT_GT(gfd, 1e-3);
+  EXPECT_GT(sbp, 1e-3);
+  EXPECT_GT(sbpOrth, sbp);
 }
