@@ -111,9 +111,9 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
   PetscCall(orth_.setFromOptions(comm, scene_->spacing()));
   PetscCheck(!orth_.active() || opt_.eulerian, comm, PETSC_ERR_ARG_INCOMP,
              "-projection %s needs -eulerian: its divergence -G^T is consistent on a lattice, not on the disordered cloud of moving particles (docs/walls.md)", orth_.name());
-  PetscCheck(!orth_.active() || !(exact_.active() || corner_.active() || weightTerm_ || opt_.ppePasses > 1 || opt_.pressureIncrement > 0 || opt_.divergenceRelaxation > 0),
+  PetscCheck(!orth_.active() || !(exact_.active() || corner_.active() || weightTerm_ || opt_.ppePasses > 1 || opt_.pressureIncrement > 0),
              comm, PETSC_ERR_SUP,
-             "-projection %s replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0, -ppe_divergence_relaxation > 0 or a mixture; use -projection approximate", orth_.name());
+             "-projection %s replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0 or a mixture; use -projection approximate", orth_.name());
   PetscCheck(!(opt_.divergenceRelaxation > 0 && (corner_.active() || exact_.active())), comm, PETSC_ERR_SUP,
              "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
@@ -486,7 +486,7 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::solvePpe(PetscReal dt, double *x, SolveStats *stats)
 {
   PetscFunctionBeginUser;
-  if (orth_.active()) PetscCall(orth_.solve(ustar_.data(), dt, ppe_.warmStart(), x, stats));
+  if (orth_.active()) PetscCall(orth_.solve(ustar_.data(), ps_.data(vel_), dt, opt_.divergenceRelaxation, ppe_.warmStart(), x, stats));
   else PetscCall(ppe_.solve(rhs_.data(), x, stats));
   fallbacks_ += stats->fallbacks;
   if (stats->reason < 0) {

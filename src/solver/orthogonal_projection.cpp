@@ -223,7 +223,7 @@ PetscErrorCode OrthogonalProjection<Dim>::build(const ParticleSet<Dim> &ps, cons
 }
 
 template <int Dim>
-PetscErrorCode OrthogonalProjection<Dim>::solve(const double *ustar, PetscReal dt, PetscBool warmStart, double *p, SolveStats *stats)
+PetscErrorCode OrthogonalProjection<Dim>::solve(const double *ustar, const double *u, PetscReal dt, PetscReal tau, PetscBool warmStart, double *p, SolveStats *stats)
 {
   const LogEvents *ev;
   PetscScalar     *a;
@@ -232,7 +232,8 @@ PetscErrorCode OrthogonalProjection<Dim>::solve(const double *ustar, PetscReal d
   PetscCall(PetscLogEventBegin(ev->ppeSolve, 0, 0, 0, 0));
   *stats = SolveStats();
   PetscCall(VecGetArrayWrite(u_, &a));
-  for (PetscInt k = 0; k < Dim * n_; ++k) a[k] = ustar[k] / dt;
+  const double slow = tau > dt ? 1 / dt - 1 / tau : 0; // the share of u's own divergence left for later steps
+  for (PetscInt k = 0; k < Dim * n_; ++k) a[k] = ustar[k] / dt - slow * u[k];
   PetscCall(VecRestoreArrayWrite(u_, &a));
   PetscCall(MatMultTranspose(Ge_, u_, b_));
   MatNullSpace ns;

@@ -213,6 +213,7 @@ TEST(ProjectionSpectrum, SymmetricProjectionVariantsRegularLattice)
   CheckAdjointPair("symmetric -projection_laplacian kernel", "", 0);
   CheckAdjointPair("symmetric -projection_extension_odd", "", 0);
   CheckAdjointPair("orthogonal -projection_extension_odd", "", 0);
+  CheckAdjointPair("symmetric -projection_extension_odd -ppe_divergence_relaxation 1", "", 0); // P = I - (dt/tau) G K^-1 G^T
 }
 TEST(ProjectionSpectrum, SymmetricProjectionVariantsJitteredCloud)
 {

@@ -44,8 +44,10 @@ public:
   PetscErrorCode build(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, const GfdOperators<Dim> &op, const WallMirror<Dim> &mirror,
                        const std::vector<PetscInt> &rowIndex, bool structureChanged);
   // p on owned particles (fluid: the solution, warm-started from p; walls and dummies: its
-  // extension) for the fluid velocities u* (Dim per particle, owned entries read).
-  PetscErrorCode solve(const double *ustar, PetscReal dt, PetscBool warmStart, double *p, SolveStats *stats);
+  // extension) for the fluid velocities u* (Dim per particle, owned entries read). With tau > dt
+  // (-ppe_divergence_relaxation) the source is G_e^T ((u* - u)/dt + u/tau): the predictor's change
+  // is projected in full and the divergence u carries in at the rate 1/tau.
+  PetscErrorCode solve(const double *ustar, const double *u, PetscReal dt, PetscReal tau, PetscBool warmStart, double *p, SolveStats *stats);
   PetscErrorCode destroy();
 
 private:
