@@ -42,7 +42,7 @@ PetscErrorCode OrthogonalProjection<Dim>::feet(const ParticleSet<Dim> &ps, const
     const Point<Dim> xf = 0.5 * (ps.x[i] + mirror.mirrorPoint(ps.gid[i]));
     for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
       if (ps.kind[nl.index[k]] == static_cast<int>(Kind::Wall) && (ps.x[nl.index[k]] - xf).norm() < 1e-6 * spacing_) (*foot)[i] = nl.index[k];
-    PetscCheck((*foot)[i] >= 0, PETSC_COMM_SELF, PETSC_ERR_SUP, "-projection_extension odd: no wall particle at the foot of dummy gid %" PetscInt_FMT "'s mirror line", ps.gid[i]);
+    PetscCheck((*foot)[i] >= 0, PETSC_COMM_SELF, PETSC_ERR_SUP, "-projection_extension_odd: no wall particle at the foot of dummy gid %" PetscInt_FMT "'s mirror line", ps.gid[i]);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -101,7 +101,8 @@ PetscErrorCode OrthogonalProjection<Dim>::extension(const ParticleSet<Dim> &ps, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// K = sum over pairs of fluid particles of c_ij (p_i - p_j)^2, no pair across a wall (Neumann):
+// K = sum over pairs of pressure unknowns (fluid particles; with the odd extension, walls too) of
+// c_ij (p_i - p_j)^2, no pair reaching a dummy (Neumann):
 // nearest, c_ij = 1 / r_ij^2 for r_ij < compactRadius_ dx (the five-point Laplacian, times -1, on the
 // lattice); kernel, c_ij the mean of the two eq. 13 row weights (the PPE's Laplacian on the lattice's
 // interior). Each rank adds its owned particles' half of every pair, so K is symmetric across ranks.
@@ -138,7 +139,7 @@ PetscErrorCode OrthogonalProjection<Dim>::compactLaplacian(const ParticleSet<Dim
       PetscCall(MatSetValues(N_, 2, r, 2, r, v, ADD_VALUES));
       any = true;
     }
-    PetscCheck(any, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-projection symmetric: fluid particle gid %" PetscInt_FMT " has no fluid neighbour within %g dx", ps.gid[i], (double)compactRadius_);
+    PetscCheck(any, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-projection symmetric: particle gid %" PetscInt_FMT " has no other pressure unknown within %g dx (use -projection_laplacian kernel on so disordered a cloud)", ps.gid[i], (double)compactRadius_);
   }
   PetscCall(MatAssemblyBegin(N_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(N_, MAT_FINAL_ASSEMBLY));
