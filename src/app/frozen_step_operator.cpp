@@ -49,7 +49,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
     PetscCall(project(dt));
     if (remesh) {
       PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true));
-      RemeshVelocity(ps_, st_, dt, false, ps_.data(vel_), advecting.data(), shift_, work_);
+      PetscCall(RemeshVelocity(ps_, st_, dt, false, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting.data(), shift_, work_));
     }
     std::fill(col.begin(), col.end(), 0.0);
     for (size_t a = 0; a < fluid.size(); ++a)

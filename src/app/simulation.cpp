@@ -70,6 +70,13 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
     PetscCall(PetscOptionsEList("-eulerian_convection", "Convection on fixed particles: central (-(u . grad) u as a term, forward Euler: unstable at Re = 1000) or remesh (the Lagrangian step, then the velocity re-sampled at the nodes from the quadratic fit at the departure points x - dt u: moving the particles and shifting them back)", "gfdmix", conv, 2, conv[c], &c, nullptr));
     opt_.remesh = c == 1 ? PETSC_TRUE : PETSC_FALSE;
   }
+  {
+    const char *centre[] = {"particle", "departure"};
+    PetscInt    c        = remeshAboutDeparture_ ? 1 : 0;
+    PetscCall(PetscOptionsEList("-remesh_centre", "With -eulerian_convection remesh: the fit that re-samples the velocity is centred at the particle (Taylor from u_i) or at the departure point (moving least squares)", "gfdmix", centre, 2, centre[c], &c, nullptr));
+    remeshAboutDeparture_ = c == 1;
+  }
+  PetscCall(GfdOptionsRangeInt("-remesh_degree", "With -eulerian_convection remesh: degree of that fit (particle: 2 the stored quadratic, 3-4 refitted at every step; departure: 1-4)", &remeshDegree_, 1, 4, nullptr));
   PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
   PetscOptionsEnd();
 
@@ -101,6 +108,8 @@ PetscErrorCode Simulation<Dim>::setUp(MPI_Comm comm)
              (double)opt_.pressureIncrement);
   PetscCheck(!(opt_.eulerian && opt_.trapezoid), comm, PETSC_ERR_ARG_INCOMP, "-position_update trapezoid moves particles, and -eulerian holds them fixed; use -position_update new");
   PetscCheck(opt_.eulerian || !opt_.remesh, comm, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
+  PetscCheck(opt_.remesh || (remeshDegree_ == 2 && !remeshAboutDeparture_), comm, PETSC_ERR_ARG_INCOMP, "-remesh_degree and -remesh_centre need -eulerian_convection remesh");
+  PetscCheck(remeshAboutDeparture_ || remeshDegree_ >= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "-remesh_degree %" PetscInt_FMT " with -remesh_centre particle: accepted 2 to 4 (a Taylor step from u_i needs the curvature)", remeshDegree_);
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);
   PetscCall(timeStep_.setFromOptions(comm));
   PetscCall(shifting_.setFromOptions(comm));
@@ -625,7 +634,7 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
     advecting = advect_.data();
     corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
   }
-  RemeshVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), advecting, shift_, work_);
+  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimit_, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));

@@ -7,9 +7,9 @@ namespace gfdmix {
 
 namespace {
 
-// Fixed-capacity Eigen types (a cubic in 3D has 19 terms; fields have at most 3 components), so the
+// Fixed-capacity Eigen types (a quartic in 3D has 34 terms; fields have at most 3 components), so the
 // per-particle fit in the time loop does not touch the heap.
-constexpr int kMaxTerms = 19, kMaxComp = 3;
+constexpr int kMaxTerms = 34, kMaxComp = 3;
 using Basis  = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTerms, 1>;
 using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTerms, kMaxTerms>;
 using Coeffs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTerms, kMaxComp>;
@@ -79,6 +79,36 @@ bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscI
   return true;
 }
 
+// Fits f_j = sum_m a_m P_m((x_j - c)/h) (constant included) over i and its neighbours with weights
+// W(|x_j - c| / h) about the point c; false if they do not determine it.
+template <int Dim>
+bool FitAbout(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const Point<Dim> &c, const std::vector<std::array<int, Dim>> &mono,
+              const double *f, int ncomp, Coeffs &a, double *pivot)
+{
+  const int nb  = static_cast<int>(mono.size()) + 1;
+  Normal    M   = Normal::Zero(nb, nb);
+  Coeffs    rhs = Coeffs::Zero(nb, ncomp);
+  Basis     P(nb - 1), Q(nb);
+  auto      add = [&](PetscInt j) {
+    const Point<Dim> r = (ps.x[j] - c) / h;
+    const double     w = QuinticKernel(r.norm());
+    if (w <= 0) return;
+    Evaluate<Dim>(mono, r, P);
+    Q[0] = 1;
+    Q.tail(nb - 1) = P;
+    M.noalias() += w * Q * Q.transpose();
+    for (int k = 0; k < ncomp; ++k) rhs.col(k) += w * f[j * ncomp + k] * Q;
+  };
+  add(i);
+  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) add(nl.index[k]);
+  Eigen::LDLT<Normal> ldlt(M);
+  const auto          D = ldlt.vectorD();
+  *pivot                = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
+  if (ldlt.info() != Eigen::Success || !(*pivot > 1e-12)) return false;
+  a = ldlt.solve(rhs);
+  return true;
+}
+
 } // namespace
 
 template <int Dim>
@@ -86,7 +116,7 @@ PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, Pe
                           double *out)
 {
   PetscFunctionBeginUser;
-  PetscCheck(degree == 2 || degree == 3, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit degree %d: accepted 2 or 3", degree);
+  PetscCheck(degree >= 2 && degree <= 4, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit degree %d: accepted 2, 3 or 4", degree);
   PetscCheck(ncomp <= kMaxComp, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shift refit of a %d-component field: at most %d", ncomp, kMaxComp);
   const auto high = Monomials<Dim>(degree), quad = Monomials<Dim>(2);
   Coeffs     a;
@@ -109,6 +139,33 @@ PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, Pe
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+template <int Dim>
+PetscErrorCode MlsAtShiftedPoints(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, int degree, const double *f, int ncomp, const double *dr, double *out)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(degree >= 1 && degree <= 4, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Moving least-squares degree %d: accepted 1 to 4", degree);
+  PetscCheck(ncomp <= kMaxComp, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Moving least squares of a %d-component field: at most %d", ncomp, kMaxComp);
+  std::vector<std::vector<std::array<int, Dim>>> mono; // degree, degree - 1, ..., 1
+  for (int p = degree; p >= 1; --p) mono.push_back(Monomials<Dim>(p));
+  Coeffs a;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
+    if (!isFluid(ps.kind[i])) continue;
+    Point<Dim> xc = ps.x[i];
+    for (int d = 0; d < Dim; ++d) xc[d] += dr[i * Dim + d];
+    double pivot;
+    bool   ok = false;
+    // The corner of a free cloud may not determine the full degree: the next lower one there.
+    for (size_t k = 0; k < mono.size() && !ok; ++k) ok = FitAbout<Dim>(ps, nl, h, i, xc, mono[k], f, ncomp, a, &pivot);
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
+               "Singular moving least-squares fit at the departure point of particle gid %" PetscInt_FMT " with %" PetscInt_FMT " neighbours: relative pivot %g", ps.gid[i], nl.rowSize(i), pivot);
+    for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = a(0, c);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template PetscErrorCode MlsAtShiftedPoints<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
+template PetscErrorCode MlsAtShiftedPoints<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
 template PetscErrorCode RefitShift<2>(const ParticleSet<2> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
 template PetscErrorCode RefitShift<3>(const ParticleSet<3> &, const NeighborList &, PetscReal, int, const double *, int, const double *, double *);
 

@@ -1,18 +1,27 @@
 // Remeshed convection: the velocity re-sampled at the departure points from the quadratic fit.
+#include <gfdmix/gfd/polynomial_refit.hpp>
 #include <gfdmix/solver/remesh.hpp>
 
 namespace gfdmix {
 
 template <int Dim>
-void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, const double *a, std::vector<double> &dr, std::vector<double> &work)
+PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
+                              std::vector<double> &work)
 {
+  PetscFunctionBeginUser;
+  PetscCheck(degree >= (aboutDeparture ? 1 : 2) && degree <= 4, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-remesh_degree %d: accepted %d to 4 with -remesh_centre %s", degree,
+             aboutDeparture ? 1 : 2, aboutDeparture ? "departure" : "particle");
+  PetscCheck((degree == 2 && !aboutDeparture) || st.hi.empty(), PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "-remesh_degree %d -remesh_centre %s needs a uniform smoothing length (not with -refine_levels or -stretch)", degree, aboutDeparture ? "departure" : "particle");
   const PetscInt n = ps.numOwned();
   dr.assign(static_cast<size_t>(n) * Dim, 0.0);
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps.kind[i]))
       for (int d = 0; d < Dim; ++d) dr[i * Dim + d] = -dt * (a ? a : u)[i * Dim + d];
   work.resize(static_cast<size_t>(n) * Dim);
-  GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, dr.data(), work.data());
+  if (aboutDeparture) PetscCall(MlsAtShiftedPoints(ps, *st.nl, st.h, degree, u, Dim, dr.data(), work.data()));
+  else if (degree == 2) GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, dr.data(), work.data());
+  else PetscCall(RefitShift(ps, *st.nl, st.h, degree, u, Dim, dr.data(), work.data()));
   for (PetscInt i = 0; limit && i < n; ++i) { // all ranges from the old u, before any is overwritten
     if (!isFluid(ps.kind[i])) continue;
     Point<Dim> xd; // the departure point
@@ -22,9 +31,10 @@ void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscRe
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps.kind[i]))
       for (int d = 0; d < Dim; ++d) u[i * Dim + d] = work[i * Dim + d];
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-template void RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
-template void RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
 
 } // namespace gfdmix

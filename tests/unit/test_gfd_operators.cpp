@@ -172,7 +172,7 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
     a[2 * i]     = 1.0 - u[2 * i]; // not u: the test fails if the departure points use u
     a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
   }
-  RemeshVelocity(c.ps, c.st, dt, false, u.data(), a.data(), dr, work);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, u.data(), a.data(), dr, work), 0);
   for (PetscInt i = 0; i < n; ++i) {
     const Point<2> xd = c.ps.x[i] - dt * Point<2>(a[2 * i], a[2 * i + 1]);
     for (int d = 0; d < 2; ++d) {
@@ -180,6 +180,70 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
       ASSERT_NEAR(u[2 * i + d], f(xd, d), 1e-11) << "particle " << c.ps.gid[i] << " component " << d;
     }
   }
+}
+
+// -remesh_degree 3 re-samples from the cubic fit: exact for a cubic velocity at the departure points
+// (one particle spacing in from the free cloud's edge, where the cubic is determined), which the
+// quadratic fit is not.
+TEST(RemeshVelocity, CubicDegreeIsExactForCubicFields)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 20, 0.2, 2), 0);
+  auto f = [](const Point<2> &x, int d) {
+    return d == 0 ? 0.3 + x[0] * x[1] - 0.9 * x[1] * x[1] * x[0] + 0.6 * std::pow(x[1], 3) : -0.2 + 0.7 * std::pow(x[0], 3) - 0.5 * x[0] * x[1] * x[1];
+  };
+  const PetscInt      n  = c.ps.numOwned();
+  const double        dt = 0.4 * c.h;
+  std::vector<double> u0(2 * c.ps.numTotal()), a(2 * n), dr, work;
+  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
+    for (int d = 0; d < 2; ++d) u0[2 * i + d] = f(c.ps.x[i], d);
+  for (PetscInt i = 0; i < n; ++i) {
+    a[2 * i]     = 0.8 + 0.2 * std::sin(2.0 * c.ps.gid[i]);
+    a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
+  }
+  std::vector<double> u3 = u0, u2 = u0;
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 3, false, u3.data(), a.data(), dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, u2.data(), a.data(), dr, work), 0);
+  double worst3 = 0, worst2 = 0;
+  for (PetscInt i = 0; i < n; ++i) {
+    if (c.depth(i) <= c.h) continue;
+    const Point<2> xd = c.ps.x[i] - dt * Point<2>(a[2 * i], a[2 * i + 1]);
+    for (int d = 0; d < 2; ++d) {
+      worst3 = std::max(worst3, std::abs(u3[2 * i + d] - f(xd, d)));
+      worst2 = std::max(worst2, std::abs(u2[2 * i + d] - f(xd, d)));
+    }
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &worst3, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &worst2, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  EXPECT_LT(worst3, 1e-11);
+  EXPECT_GT(worst2, 1e-5) << "the quadratic fit should not be exact for this cubic field";
+}
+
+// Moving least squares centred at the shifted point reproduces polynomials of its degree exactly
+// (two spacings in from the free cloud's edge), and a degree lower does not.
+TEST(GfdOperators, MovingLeastSquaresAtShiftedPointsExactForQuartics)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 20, 0.2, 2), 0);
+  auto quartic = [](const Point<2> &x) { return 0.3 - 0.2 * x[0] + 0.9 * x[0] * x[1] - 0.4 * std::pow(x[1], 3) + 0.7 * std::pow(x[0], 4) - 0.5 * x[0] * x[0] * x[1] * x[1]; };
+  const auto          v = c.scalar(quartic);
+  const PetscInt      n = c.ps.numOwned();
+  std::vector<double> dr(2 * n), by4(n), by3(n);
+  for (PetscInt i = 0; i < n; ++i)
+    for (int d = 0; d < 2; ++d) dr[i * 2 + d] = 0.2 * c.h * std::sin(3.0 * c.ps.gid[i] + d);
+  ASSERT_EQ(MlsAtShiftedPoints(c.ps, c.nl, c.h, 4, v.data(), 1, dr.data(), by4.data()), 0);
+  ASSERT_EQ(MlsAtShiftedPoints(c.ps, c.nl, c.h, 3, v.data(), 1, dr.data(), by3.data()), 0);
+  double worst4 = 0, worst3 = 0;
+  for (PetscInt i = 0; i < n; ++i) {
+    if (c.depth(i) <= 2 * c.h) continue;
+    const Point<2> x1(c.ps.x[i][0] + dr[2 * i], c.ps.x[i][1] + dr[2 * i + 1]);
+    worst4 = std::max(worst4, std::abs(by4[i] - quartic(x1)));
+    worst3 = std::max(worst3, std::abs(by3[i] - quartic(x1)));
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &worst4, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &worst3, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  EXPECT_LT(worst4, 1e-11);
+  EXPECT_GT(worst3, 1e-6) << "the cubic fit should not reproduce this quartic";
 }
 
 TEST(GfdOperators, RefitExactForCubics2D) { CheckRefit<2>(); }

@@ -119,6 +119,15 @@ TEST(ProjectionSpectrum, TwoPassesParticlesFromARun) { CheckSet("-ppe_passes 2 -
 // move it: +2.1e-3 / +1.0e-3 at CFL 0.2 (with the wall-normal curvature, which alone gives +4.3e-4
 // with the velocity rows): run them with --gtest_also_run_disabled_tests.
 TEST(ProjectionSpectrum, RemeshedStepParticlesFromARun) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0", 150); }
+// Re-sampling fits other than the stored quadratic (-remesh_degree, -remesh_centre). A Taylor fit of
+// higher degree about the particle loses the quadratic's damping: rho(S) - 1 = +0.33 (cubic, a
+// flip-flop of the particle next to the downstream lid end) and +1.5e-2 (quartic, rows under the
+// lid) at Re = 1000. Moving least squares centred at the departure point smooths u_i as well, and
+// is stable at every time step measured.
+TEST(DISABLED_ProjectionSpectrumRemeshed, CubicAboutTheParticle) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -remesh_degree 3", 150); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, QuarticAboutTheParticle) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -remesh_degree 4", 150); }
+TEST(ProjectionSpectrum, RemeshedQuarticAboutTheDeparturePoint) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -remesh_centre departure -remesh_degree 4", 150); }
+TEST(ProjectionSpectrum, RemeshedQuarticAboutTheDeparturePointSmallTimeStep) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -remesh_centre departure -remesh_degree 4", 150, 0.005); }
 TEST(DISABLED_ProjectionSpectrumRemeshed, SmallTimeStep) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.01); }
 TEST(DISABLED_ProjectionSpectrumRemeshed, IncrementRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs increment -dummy_normal_curvature", 150); }
 TEST(DISABLED_ProjectionSpectrumRemeshed, HybridRows) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }

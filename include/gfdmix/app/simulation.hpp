@@ -146,6 +146,8 @@ private:
   int                                   hField_ = -1;
   PetscReal                             hMin_ = 0;
   PetscBool remeshLimit_ = PETSC_TRUE;
+  PetscInt  remeshDegree_ = 2;
+  bool      remeshAboutDeparture_ = false;
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;

@@ -19,4 +19,12 @@ template <int Dim>
 PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, int degree, const double *f, int ncomp, const double *dr,
                           double *out);
 
+// out_i = the value at x_i + dr_i of the polynomial of degree `degree` (constant included) fitted to
+// f over i and its neighbours with weights W(|x_j - x_i - dr_i| / h): moving least squares centred
+// at the shifted point, so the fit leans on the neighbours around it rather than around x_i. Only
+// owned fluid particles; others keep f_i. Where the neighbours do not determine that degree, the
+// highest lower one they determine is fitted.
+template <int Dim>
+PetscErrorCode MlsAtShiftedPoints(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, int degree, const double *f, int ncomp, const double *dr, double *out);
+
 } // namespace gfdmix

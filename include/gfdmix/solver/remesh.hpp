@@ -12,8 +12,12 @@ namespace gfdmix {
 // each particle with its own h (st.hOf). With limit, each component is clipped to the range of the
 // particle and its neighbours within 1.5 h_i of the departure point (quasi-monotone: the fit
 // overshoots next to the lid-end velocity jumps). The departure points x - dt a take the advecting
-// velocity a (u itself if null); dr returns their offsets -dt a, work is scratch.
+// velocity a (u itself if null); dr returns their offsets -dt a, work is scratch. The fit: about the
+// particle (Taylor, anchored at u_i; degree 2 is the stored fit, 3 and 4 are refitted, RefitShift) or,
+// with aboutDeparture, moving least squares centred at the departure point (MlsAtShiftedPoints,
+// degree 1-4), which smooths u_i itself as well. Anything but the stored quadratic needs a uniform h.
 template <int Dim>
-void RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, double *u, const double *a, std::vector<double> &dr, std::vector<double> &work);
+PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
+                              std::vector<double> &work);
 
 } // namespace gfdmix
