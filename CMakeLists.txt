@@ -45,6 +45,9 @@ add_library(gfdmix_core
   src/solver/wall_mirror.cpp
   src/app/stop_request.cpp
   src/app/simulation.cpp
+  src/app/simulation_setup.cpp
+  src/app/simulation_projection.cpp
+  src/app/simulation_diagnostics.cpp
   src/app/frozen_step_operator.cpp
 )
 target_include_directories(gfdmix_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

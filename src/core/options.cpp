@@ -27,4 +27,15 @@ PetscErrorCode OptionsRangeInt(PetscOptionItems *PetscOptionsObject, const char 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode OptionsTwoWay(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], const char off[], const char on[],
+                             PetscBool *flag)
+{
+  const char *names[] = {off, on};
+  PetscInt    k       = *flag ? 1 : 0;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsEList(opt, text, man, names, 2, names[k], &k, nullptr));
+  *flag = k == 1 ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 } // namespace gfdmix

@@ -155,6 +155,16 @@ void CheckRefit()
 
 } // namespace
 
+// A two-component velocity field f(x, d) sampled at the owned and ghost particles.
+template <class F>
+std::vector<double> SampleVelocity(const Cloud<2> &c, F f)
+{
+  std::vector<double> u(2 * c.ps.numTotal());
+  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
+    for (int d = 0; d < 2; ++d) u[2 * i + d] = f(c.ps.x[i], d);
+  return u;
+}
+
 // The remeshed step re-samples u at the departure points x - dt a of the advecting velocity a when
 // one is given (the corner subtraction advects the smooth part with the full velocity): exact for a
 // quadratic u on a jittered cloud, whose own values would put the departure points elsewhere.
@@ -165,9 +175,7 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
   auto f = [](const Point<2> &x, int d) { return d == 0 ? 0.3 + x[0] * x[1] - 0.5 * x[1] * x[1] : -0.2 + 0.7 * x[0] * x[0] + 0.4 * x[1]; };
   const PetscInt      n = c.ps.numOwned();
   const double        dt = 0.4 * c.h;
-  std::vector<double> u(2 * c.ps.numTotal()), a(2 * n), dr, work;
-  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
-    for (int d = 0; d < 2; ++d) u[2 * i + d] = f(c.ps.x[i], d);
+  std::vector<double> u = SampleVelocity(c, f), a(2 * n), dr, work;
   for (PetscInt i = 0; i < n; ++i) {
     a[2 * i]     = 1.0 - u[2 * i]; // not u: the test fails if the departure points use u
     a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
@@ -194,9 +202,7 @@ TEST(RemeshVelocity, CubicDegreeIsExactForCubicFields)
   };
   const PetscInt      n  = c.ps.numOwned();
   const double        dt = 0.4 * c.h;
-  std::vector<double> u0(2 * c.ps.numTotal()), a(2 * n), dr, work;
-  for (PetscInt i = 0; i < c.ps.numTotal(); ++i)
-    for (int d = 0; d < 2; ++d) u0[2 * i + d] = f(c.ps.x[i], d);
+  std::vector<double> u0 = SampleVelocity(c, f), a(2 * n), dr, work;
   for (PetscInt i = 0; i < n; ++i) {
     a[2 * i]     = 0.8 + 0.2 * std::sin(2.0 * c.ps.gid[i]);
     a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);

@@ -100,6 +100,12 @@ private:
   PetscErrorCode monitor(bool force);
   PetscErrorCode fail(PetscInt gid, const char *what);
   PetscErrorCode countParticles(PetscInt counts[3]) const;
+  PetscErrorCode readRunOptions();
+  PetscErrorCode buildPhysics();
+  PetscErrorCode setUpSolvers();
+  PetscErrorCode checkOptionCombinations();
+  PetscErrorCode createCloud();
+  PetscErrorCode printStartUp();
   PetscErrorCode restart();
   PetscErrorCode setUpResolution();
   PetscErrorCode collectTermHooks();
@@ -147,7 +153,7 @@ private:
   PetscReal                             hMin_ = 0;
   PetscBool remeshLimit_ = PETSC_TRUE;
   PetscInt  remeshDegree_ = 2;
-  bool      remeshAboutDeparture_ = false;
+  PetscBool remeshAboutDeparture_ = PETSC_FALSE;
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;

@@ -11,6 +11,9 @@ PetscErrorCode OptionsRangeReal(PetscOptionItems *PetscOptionsObject, const char
                                 PetscReal lo, Bound loKind, PetscReal hi, Bound hiKind, PetscBool *set);
 PetscErrorCode OptionsRangeInt(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], PetscInt *value, PetscInt lo,
                                PetscInt hi, PetscBool *set);
+// A choice between two named values: *flag is PETSC_TRUE for `on`, PETSC_FALSE for `off`.
+PetscErrorCode OptionsTwoWay(PetscOptionItems *PetscOptionsObject, const char opt[], const char text[], const char man[], const char off[], const char on[],
+                             PetscBool *flag);
 
 } // namespace gfdmix
 
@@ -18,3 +21,4 @@ PetscErrorCode OptionsRangeInt(PetscOptionItems *PetscOptionsObject, const char 
 #define GfdOptionsRangeReal(opt, text, value, lo, loKind, hi, hiKind, set) \
   gfdmix::OptionsRangeReal(PetscOptionsObject, opt, text, "gfdmix", value, lo, loKind, hi, hiKind, set)
 #define GfdOptionsRangeInt(opt, text, value, lo, hi, set) gfdmix::OptionsRangeInt(PetscOptionsObject, opt, text, "gfdmix", value, lo, hi, set)
+#define GfdOptionsTwoWay(opt, text, off, on, flag)        gfdmix::OptionsTwoWay(PetscOptionsObject, opt, text, "gfdmix", off, on, flag)

@@ -1,0 +1,216 @@
+// The projection of a step: PPE right-hand side, solve, velocity correction (paper eqs. 21-22).
+#include <gfdmix/app/simulation.hpp>
+#include <gfdmix/core/log_events.hpp>
+#include <gfdmix/solver/wall_jump.hpp>
+#include <cmath>
+
+namespace gfdmix {
+
+// With -ppe_wall_rhs hybrid: the non-fluid rows whose support holds a jump of the wall velocity
+// (the lid ends) keep the velocity form.
+template <int Dim>
+void Simulation<Dim>::markWallJumpRows()
+{
+  const PetscInt n = ps_.numOwned();
+  jumpRow_.assign(n, 0);
+  if (opt_.wallRhs != 2 || wallVel_ < 0) return;
+  for (PetscInt i = 0; i < n; ++i) jumpRow_[i] = !isFluid(ps_.kind[i]) && SupportHoldsWallJump(ps_, nl_, i, hAt(i), ps_.data(wallVel_));
+}
+
+// u* -= theta dt grad p_old on fluid particles (-pressure_increment), then u* on the ghosts.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::subtractOldPressureGradient(PetscReal dt)
+{
+  PetscFunctionBeginUser;
+  const PetscInt n = ps_.numOwned();
+  if (opt_.pressureIncrement > 0) {
+    PetscCall(halo_.refreshReals(ps_.data(p_), 1));
+    GfdOperators<Dim> op(ps_, st_);
+    work_.resize(static_cast<size_t>(n) * Dim);
+    op.weightedGradient(ps_.data(p_), pressureWeight(), work_.data());
+    for (PetscInt i = 0; i < n; ++i)
+      if (isFluid(ps_.kind[i]))
+        for (int d = 0; d < Dim; ++d) ustar_[i * Dim + d] -= opt_.pressureIncrement * dt * work_[i * Dim + d];
+  }
+  PetscCall(halo_.refreshReals(ustar_.data(), Dim));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Right-hand side div(u*)/dt on Laplacian rows. Wall rows see only their fluid neighbours: the
+// velocity jump between a moving lid and a fixed corner would otherwise act as a 1/dx source. With
+// -ppe_wall_rhs increment (hybrid: away from wall-velocity jumps) they take the divergence of u* - u,
+// so that they ask nothing of the velocity itself (docs/walls.md).
+template <int Dim>
+void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op, bool bodyForce)
+{
+  const PetscInt n = ps_.numOwned();
+  rhs_.resize(n);
+  work_.resize(n);
+  const double *ud = ustar_.data();
+  if (mirror_.mirrored() && !mirror_.mirroredInPpe()) { // the divergence sees dummies at the wall velocity
+    uppe_.assign(ustar_.begin(), ustar_.end());
+    mirror_.wallValues(ps_, uppe_.data(), homogeneous_);
+    ud = uppe_.data();
+  }
+  op.divergence(ud, rhs_.data());
+  if (opt_.wallRhs != 1) op.divergence(ud, work_.data(), true); // the velocity form, where rows keep it
+  if (opt_.wallRhs > 0) {
+    uppe_.assign(ustar_.begin(), ustar_.end());
+    for (size_t k = 0; k < uppe_.size(); ++k) uppe_[k] -= ps_.data(vel_)[k];
+    tau_.resize(n);
+    op.divergence(uppe_.data(), tau_.data(), true);
+    for (PetscInt i = 0; i < n; ++i)
+      if (!jumpRow_[i]) work_[i] = tau_[i];
+  }
+  const Point<Dim> g = homogeneous_ || !bodyForce ? Point<Dim>::Zero() : gravity_; // -pressure_increment with gravity is refused
+  for (PetscInt i = 0; i < n; ++i) {
+    const bool lap = ppe_.laplacianRow(ps_, i);
+    double     ng  = 0; // n . g on a Neumann row, scaled by 1/h as the row is
+    for (int d = 0; !lap && d < Dim; ++d) ng += ps_.data(normal_)[i * Dim + d] * g[d] / hAt(i);
+    rhs_[i] = !lap ? ng : (isFluid(ps_.kind[i]) ? rhs_[i] : work_[i]) / dt;
+  }
+  if (exact_.active() && exact_.singular() && !homogeneous_) {
+    exact_.singularDivergence(ps_, st_, op, *scene_, ps_.data(wallVel_), &tau_);
+    for (PetscInt i = 0; i < n; ++i) rhs_[i] -= tau_[i] / dt;
+  }
+  if (corner_.active() && !homogeneous_)
+    for (PetscInt i = 0; i < n; ++i) rhs_[i] -= corner_.divergence()[i] / dt;
+  relaxCarriedDivergence(dt, op, ud);
+}
+
+// -ppe_divergence_relaxation tau: the fluid rows' source D u* / dt becomes
+// D (u* - u) / dt + D u / max(tau, dt). The velocity form removes, in every step, the divergence
+// that u^n has on the stencils of the moved cloud. That is mostly the last projection's residual,
+// which falls only as dt^0.55, so the correction per unit time grows as dt falls
+// (docs/cavity_results.md, "What the projection carries from step to step"). With tau it is removed
+// at a rate that does not depend on the step.
+template <int Dim>
+void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
+{
+  const PetscReal tau = opt_.divergenceRelaxation;
+  if (tau <= dt) return; // 0 or a time no longer than the step: the paper's projection
+  const PetscInt n = ps_.numOwned();
+  const double  *u = ps_.data(vel_);
+  carried_.resize(ps_.numTotal() * Dim);
+  for (size_t k = 0; k < carried_.size(); ++k) carried_[k] = ud[k] - ustar_[k] + u[k]; // u, with u*'s wall values
+  tau_.resize(n);
+  op.divergence(carried_.data(), tau_.data());
+  for (PetscInt i = 0; i < n; ++i)
+    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * tau_[i];
+}
+
+// PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::project(PetscReal dt)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  const PetscInt    n = ps_.numOwned();
+  GfdOperators<Dim> op(ps_, st_);
+  if (orth_.active()) PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_)); // replaces the PPE; its source is u* itself
+  else {
+    if (exact_.active()) {
+      PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
+      PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
+      PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+      if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
+    }
+    PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
+    ppeRightHandSide(dt, op);
+  }
+  double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
+  PetscCall(solvePpe(dt, phi, &report_.ppe));
+  if (phi_ >= 0) {
+    double *p = ps_.data(p_);
+    for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];
+    PetscCall(halo_.refreshReals(p, 1));
+  }
+  PetscReal amax = 0;
+  PetscCall(correctVelocity(dt, op, phi, &amax));
+  PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
+  for (PetscInt pass = 1; pass < opt_.ppePasses; ++pass) PetscCall(projectAgain(dt, op));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Solves the assembled PPE for rhs_ (with -projection orthogonal: its normal equations for u*) into
+// x (warm start from x), counts fallbacks, and stops the run with the solver's reason if it
+// diverged; then x on the ghosts.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::solvePpe(PetscReal dt, double *x, SolveStats *stats)
+{
+  PetscFunctionBeginUser;
+  if (orth_.active()) PetscCall(orth_.solve(ustar_.data(), ps_.data(vel_), dt, opt_.divergenceRelaxation, ppe_.warmStart(), x, stats));
+  else PetscCall(ppe_.solve(rhs_.data(), x, stats));
+  fallbacks_ += stats->fallbacks;
+  if (stats->reason < 0) {
+    PetscCall(PetscPrintf(comm_, "PPE solve failed at step %" PetscInt_FMT ": KSPConvergedReason %s after %" PetscInt_FMT " iterations, residual %g\n", stepCount_,
+                          KSPConvergedReasons[stats->reason], stats->iterations, (double)stats->residual));
+    PetscCall(fail(-1, "the PPE solve diverged (see -ppe_ksp_converged_reason, -ppe_ksp_monitor)"));
+  }
+  PetscCall(halo_.refreshReals(x, 1));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// u = u* - dt grad(phi) on fluid particles, then u on the ghosts; amax: the largest |u - u_old| / dt.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::correctVelocity(PetscReal dt, const GfdOperators<Dim> &op, const double *phi, PetscReal *amax)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogEventBegin(ev->correction, 0, 0, 0, 0));
+  const PetscInt n = ps_.numOwned();
+  work_.resize(static_cast<size_t>(n) * Dim);
+  op.weightedGradient(phi, pressureWeight(), work_.data()); // gamma grad p (eq. 14); plain grad p for one phase
+  double *u = ps_.data(vel_);
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps_.kind[i])) continue;
+    Point<Dim> du;
+    for (int d = 0; d < Dim; ++d) {
+      const double unew = ustar_[i * Dim + d] - dt * work_[i * Dim + d];
+      du[d]             = unew - u[i * Dim + d];
+      u[i * Dim + d]    = unew;
+    }
+    *amax = std::max(*amax, du.norm() / dt);
+  }
+  PetscCall(halo_.refreshReals(u, Dim));
+  PetscCall(PetscLogEventEnd(ev->correction, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -ppe_passes: the projection applied once more to its own result. Because the PPE Laplacian
+// (eq. 13) is not D G, one pass leaves the divergence dt (L - D G) p; the next pass removes its
+// smooth part with the same matrix. Its increment joins the pressure; the acceleration limit keeps
+// the first pass's value. The dummies keep the mirror of the velocity before the step, as in the
+// first pass, whose near-wall rows read the unmirrored change of the fluid velocity as the wall's
+// normal acceleration; mirroring them again from the corrected velocity was measured worse
+// (docs/cavity_results.md, "Five more variants").
+template <int Dim>
+PetscErrorCode Simulation<Dim>::projectAgain(PetscReal dt, const GfdOperators<Dim> &op)
+{
+  PetscFunctionBeginUser;
+  ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
+  ppeRightHandSide(dt, op, false); // the first pass took the hydrostatic part
+  again_.assign(ps_.numTotal(), 0.0);
+  SolveStats stats;
+  PetscCall(solvePpe(dt, again_.data(), &stats));
+  report_.ppe.iterations += stats.iterations;
+  report_.ppe.fallbacks += stats.fallbacks;
+  double *p = ps_.data(p_);
+  for (PetscInt i = 0; i < ps_.numTotal(); ++i) p[i] += again_[i];
+  PetscReal unused = 0;
+  PetscCall(correctVelocity(dt, op, again_.data(), &unused));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template void Simulation<2>::markWallJumpRows();
+template PetscErrorCode Simulation<2>::subtractOldPressureGradient(PetscReal);
+template void Simulation<2>::ppeRightHandSide(PetscReal, const GfdOperators<2> &, bool);
+template void Simulation<2>::relaxCarriedDivergence(PetscReal, const GfdOperators<2> &, const double *);
+template PetscErrorCode Simulation<2>::project(PetscReal);
+template PetscErrorCode Simulation<2>::solvePpe(PetscReal, double *, SolveStats *);
+template PetscErrorCode Simulation<2>::correctVelocity(PetscReal, const GfdOperators<2> &, const double *, PetscReal *);
+template PetscErrorCode Simulation<2>::projectAgain(PetscReal, const GfdOperators<2> &);
+
+} // namespace gfdmix
