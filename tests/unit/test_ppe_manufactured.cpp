@@ -20,7 +20,9 @@ struct PpeCase {
   Projection<2>         ppe;
   std::vector<PetscInt> rows;
 
-  PetscErrorCode setUp(double dx, const char *variant = "")
+  // fitGradient: the Neumann rows take the quadratic fit's gradient, as with the shipped
+  // -projection_gradient fit (the simulation builds its stencils that way).
+  PetscErrorCode setUp(double dx, const char *variant = "", bool fitGradient = false)
   {
     PetscFunctionBeginUser;
     char opts[128];
@@ -29,6 +31,10 @@ struct PpeCase {
     PetscCall(PetscOptionsInsertString(nullptr, opts));
     PetscCall(PetscOptionsInsertString(nullptr, variant));
     PetscCall(cloud.build(PETSC_COMM_WORLD));
+    if (fitGradient) {
+      PetscCall(BuildStencils(ps, nl, scene.smoothingLength(), &st, 1, true, cloud.hField()));
+      st.gradientFromFit = true;
+    }
     PetscCall(ppe.setUp(PETSC_COMM_WORLD));
     ppe.setWallLayers(ps.fieldIndex("wall_layer"), scene.wallLayers());
     PetscCall(halo.globalIndices(PETSC_COMM_WORLD, &rows));
@@ -83,16 +89,18 @@ TEST(PpeManufactured, DiscreteRightHandSideIsSolvedExactly)
   VecDestroy(&b);
 }
 
-// The wall closure (n . grad p = 0 through the one-sided GFD gradient at dummy particles) is first
-// order, and so is the pressure. Laplacian rows on the inner dummy layers (the default, for the
-// Krylov solver's sake) cost accuracy: measured order 0.76 against 0.96 with Neumann rows on every
-// dummy layer, and about 3x the error (docs/walls.md).
-void CheckAnalyticConvergence(const char *variant, double minOrder)
+// The wall closure is n . grad p = g through the GFD gradient at the outer dummy particles, whose
+// stencils are one-sided. With the renormalised gradient (eq. 9, exact for linear fields) it is
+// first order, and so is the pressure: measured order 0.76 with Laplacian rows on the inner dummy
+// layers (the default, for the Krylov solver's sake) and 0.96 with Neumann rows on every dummy
+// layer. With the quadratic fit's gradient (the shipped -projection_gradient fit) it is second
+// order: 2.13, and 23x smaller at dx = 0.05 (docs/walls.md).
+void CheckAnalyticConvergence(const char *variant, double minOrder, bool fitGradient = false)
 {
   std::vector<double> errs;
   for (double dx : {0.1, 0.05, 0.025}) {
     PpeCase c;
-    ASSERT_EQ(c.setUp(dx, variant), 0);
+    ASSERT_EQ(c.setUp(dx, variant, fitGradient), 0);
     const PetscInt      n = c.ps.numOwned();
     const int           nrm = c.ps.fieldIndex("normal");
     std::vector<double> rhs(n), p(n, 0.0), exact(n);
@@ -134,4 +142,5 @@ void CheckAnalyticConvergence(const char *variant, double minOrder)
 }
 
 TEST(PpeManufactured, AnalyticRightHandSideConverges) { CheckAnalyticConvergence("-ppe_inner_dummy_laplacian 1", 0.7); }
+TEST(PpeManufactured, AnalyticRightHandSideConvergesAtSecondOrderWithTheFitGradient) { CheckAnalyticConvergence("-ppe_inner_dummy_laplacian 1", 1.9, true); }
 TEST(PpeManufactured, AnalyticRightHandSideConvergesNeumannOnAllDummies) { CheckAnalyticConvergence("-ppe_inner_dummy_laplacian 0 -ppe_ksp_type gmres -ppe_ksp_gmres_restart 200", 0.9); }
