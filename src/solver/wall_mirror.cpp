@@ -21,7 +21,8 @@ PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
   PetscCall(PetscOptionsEList("-dummy_mirror_fit", "MLS fit giving u(x_mirror): linear, or quadratic (exact for the curvature of a wall boundary layer)", "gfdmix", fits, 2, fits[fit], &fit, nullptr));
   quadratic_ = fit == 1;
   PetscCall(PetscOptionsBool("-dummy_normal_curvature", "Add to the odd mirror of the wall-normal velocity behind flat walls its curvature d2u_n/dn2 = -d/dt(du_t/dn) from the quadratic fit at the mirror point (implies -dummy_mirror_fit quadratic)", "gfdmix", curvature_, &curvature_, nullptr));
-  quadratic_ = quadratic_ || curvature_;
+  PetscCall(PetscOptionsBool("-dummy_tangential_curvature", "Add to the odd mirror of the tangential velocity behind flat walls its wall-normal curvature d2u_t/dn2 from the quadratic fit at the mirror point, so the extension is exact for quadratic boundary layers (implies -dummy_mirror_fit quadratic)", "gfdmix", tangential_, &tangential_, nullptr));
+  quadratic_ = quadratic_ || curvature_ || tangential_;
   PetscCall(PetscOptionsBool("-dummy_mirror_ppe", "The PPE divergence sees the mirrored dummy velocities (else the wall velocity)", "gfdmix", ppe_, &ppe_, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -136,15 +137,19 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   std::vector<double> fit, curv;
-  PetscCall(fitAtMirrors(ps, u, &fit, curvature_ ? &curv : nullptr));
+  const bool          curved = curvature_ || tangential_;
+  PetscCall(fitAtMirrors(ps, u, &fit, curved ? &curv : nullptr));
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const PetscInt s = slot_.at(ps.gid[i]);
     const double  *f = &fit[static_cast<size_t>(s) * Dim];
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
-    const int n = curvature_ ? FlatWallAxis(ps.x[i], xm_[s], hm_[s]) : -1;
-    if (n >= 0) // u_n(w + a n) + u_n(w - a n) = 2 u_n(w) + a^2 d2u_n/dn2, with 2a the dummy-mirror gap
-      u[i * Dim + n] += 0.25 * (ps.x[i] - xm_[s]).squaredNorm() * curv[static_cast<size_t>(s)];
+    const int n = curved ? FlatWallAxis(ps.x[i], xm_[s], hm_[s]) : -1;
+    if (n < 0) continue;
+    // u(w + a n) + u(w - a n) = 2 u(w) + a^2 d2u/dn2, with 2a the dummy-mirror gap
+    const double a2 = 0.25 * (ps.x[i] - xm_[s]).squaredNorm();
+    for (int d = 0; d < Dim; ++d)
+      if (d == n ? curvature_ : tangential_) u[i * Dim + d] += a2 * curv[static_cast<size_t>(s) * Dim + d];
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -229,7 +234,7 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
   }
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
   fit->assign(static_cast<size_t>(nd) * nc, 0.0);
-  if (curv) curv->assign(static_cast<size_t>(nd), 0.0);
+  if (curv) curv->assign(static_cast<size_t>(nd) * Dim, 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const auto it = slot_.find(ps.gid[i]);
@@ -243,14 +248,18 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
     const Eigen::MatrixXd coef = M.ldlt().solve(B);
     for (int d = 0; d < nc; ++d) (*fit)[static_cast<size_t>(it->second) * nc + d] = coef(0, d);
     if (!curv) continue;
-    // Behind a flat wall (the gap to the mirror point along one axis n): d2u_n/dn2 = -sum_t d2u_t/(dt dn)
-    // by div u = 0 differentiated along n; the fit's coefficient of s_t s_n is h^2 d2u_t/(dt dn).
+    // Behind a flat wall (the gap to the mirror point along one axis n), per component: for u_n,
+    // d2u_n/dn2 = -sum_t d2u_t/(dt dn) by div u = 0 differentiated along n (the fit's coefficient of
+    // s_t s_n is h^2 d2u_t/(dt dn)); for a tangential u_t, d2u_t/dn2 = 2 h^-2 (coefficient of s_n^2).
     const int n = FlatWallAxis(ps.x[i], xm_[it->second], hm_[it->second]);
     if (n < 0) continue; // corners: the plain odd mirror
-    double k = 0;
+    const double h2 = hm_[it->second] * hm_[it->second];
+    double      *k  = &(*curv)[static_cast<size_t>(it->second) * Dim];
     for (int t = 0; t < Dim; ++t)
-      if (t != n) k -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t);
-    (*curv)[static_cast<size_t>(it->second)] = k / (hm_[it->second] * hm_[it->second]);
+      if (t != n) {
+        k[n] -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t) / h2;
+        k[t] = 2 * coef(1 + QuadraticDiagonal<Dim>(n), t) / h2;
+      }
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -64,6 +64,10 @@ void CheckDistributedEqualsSerial(const char *extra)
 TEST(CavityRun, DistributedEqualsSerial) { CheckDistributedEqualsSerial(""); }
 // The subtracted corner flow goes through the wall mirror's reduction over ranks and the halo.
 TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributedEqualsSerial("-singular_subtraction"); }
+// Both curvatures in the mirror and the fit's viscous Laplacian; and the remeshed step's
+// departure-point fit.
+TEST(CavityRun, DistributedEqualsSerialWithCurvedMirror) { CheckDistributedEqualsSerial("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit"); }
+TEST(CavityRun, DistributedEqualsSerialWithRemeshAboutTheDeparturePoint) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -remesh_centre departure -remesh_degree 4"); }
 // The wall rows' increment source reads the velocities of ghosts; the curvature goes through the mirror fit.
 TEST(CavityRun, DistributedEqualsSerialWithHybridWallRows) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature"); }
 // The configuration recommended for fine spacings: the hybrid rows keep the velocity form at the lid

@@ -77,6 +77,15 @@ TEST(DISABLED_ProjectionSpectrumExact, AllRowsRegularLattice) { CheckSet("-ppe_e
 TEST(ProjectionSpectrum, NormalCurvatureRegularLattice) { CheckSet("-dummy_normal_curvature", 0); }
 TEST(ProjectionSpectrum, NormalCurvatureJitteredCloud) { CheckSet("-dummy_normal_curvature -jitter 0.2", 0); }
 TEST(ProjectionSpectrum, NormalCurvatureParticlesFromARun) { CheckSet("-dummy_normal_curvature", 150); }
+// With the tangential velocity's wall-normal curvature in the mirror as well
+// (-dummy_tangential_curvature), alone and with the normal curvature and the fit's viscous
+// Laplacian, which together make the first fluid row's viscous term consistent
+// (WallMirror.NoSlipOperatorsNearTheWall). Measured on the particles of a run as well (not repeated
+// here): rho(S) - 1 = -1.0e-2 / -1.0e-3 at Re = 100 / 1000 for either.
+TEST(ProjectionSpectrum, TangentialCurvatureRegularLattice) { CheckSet("-dummy_tangential_curvature", 0); }
+TEST(ProjectionSpectrum, TangentialCurvatureJitteredCloud) { CheckSet("-dummy_tangential_curvature -jitter 0.2", 0); }
+TEST(ProjectionSpectrum, ConsistentWallViscousTermRegularLattice) { CheckSet("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit", 0); }
+TEST(ProjectionSpectrum, ConsistentWallViscousTermJitteredCloud) { CheckSet("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit -jitter 0.2", 0); }
 // Wall rows whose PPE source is the divergence of the predictor's change (-ppe_wall_rhs
 // increment / hybrid) with the wall-normal curvature in the mirror: measured rho(S) - 1 from
 // -9.9e-3 to -9.8e-4 and rho(P) - 1 at most 3.7e-3 on the three sets (docs/walls.md); with

@@ -3,8 +3,10 @@
 // cavity's initial lattice and on a jittered cloud, corners included. The linear fit misses the
 // curvature by O(h^2 u''), which is what biases the viscous term in a wall boundary layer.
 #include "test_cavity_cloud.hpp"
+#include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
 #include <gtest/gtest.h>
+#include <cmath>
 
 using namespace gfdmix;
 
@@ -69,4 +71,92 @@ TEST(WallMirror, LinearFitMissesTheCurvatureBySecondOrder)
   const double coarse = MirrorError("-dx 0.05 -dummy_mirror_fit linear"), fine = MirrorError("-dx 0.025 -dummy_mirror_fit linear");
   EXPECT_GT(coarse, 1e-3);
   EXPECT_NEAR(coarse / fine, 4.0, 0.6);
+}
+
+namespace {
+
+// A no-slip, divergence-free field: u = psi_y, v = -psi_x with psi = P(x) P(y), P(s) = s^2 (1 - s)^2.
+// Its wall-normal curvature is not zero at the walls (u_yy = -12 P(x) at y = 0).
+double Pw(double s, int k)
+{
+  switch (k) {
+  case 0: return s * s * (1 - s) * (1 - s);
+  case 1: return 2 * s * (1 - s) * (1 - 2 * s);
+  case 2: return 2 - 12 * s + 12 * s * s;
+  default: return -12 + 24 * s;
+  }
+}
+Point<2> NoSlip(const Point<2> &x) { return Point<2>(Pw(x[0], 0) * Pw(x[1], 1), -Pw(x[0], 1) * Pw(x[1], 0)); }
+Point<2> NoSlipLaplacian(const Point<2> &x)
+{
+  return Point<2>(Pw(x[0], 2) * Pw(x[1], 1) + Pw(x[0], 0) * Pw(x[1], 3), -(Pw(x[0], 3) * Pw(x[1], 0) + Pw(x[0], 1) * Pw(x[1], 2)));
+}
+
+struct NearWallErrors {
+  double lapFirstRow = 0, lapInterior = 0, divFirstRow = 0;
+};
+
+// The viscous Laplacian (eq. 13) and the fit divergence of NoSlip with homogeneous mirrored dummies:
+// largest error in the first fluid row above the bottom wall (0.25 < x < 0.75) and in the interior.
+NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", bool fitLaplacian = false)
+{
+  char options[256];
+  PetscSNPrintf(options, sizeof(options), "-dx %g %s", dx, mirrorOptions);
+  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
+  test::CavityCloud c;
+  WallMirror<2>     mirror;
+  EXPECT_EQ(mirror.setFromOptions(PETSC_COMM_WORLD), 0);
+  EXPECT_EQ(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror.registerFields(ps); }), 0);
+  ParticleSet<2> &ps  = c.ps;
+  const int       vel = ps.fieldIndex("velocity");
+  EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, ps, vel, c.scene.smoothingLength()), 0);
+  EXPECT_EQ(BuildStencils(ps, c.nl, c.scene.smoothingLength(), &c.st, 1, true, nullptr), 0);
+  c.st.gradientFromFit  = true; // the shipped -projection_gradient fit
+  c.st.laplacianFromFit = fitLaplacian;
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    const Point<2> f = isFluid(ps.kind[i]) ? NoSlip(ps.x[i]) : Point<2>::Zero();
+    for (int d = 0; d < 2; ++d) ps.data(vel)[2 * i + d] = f[d];
+  }
+  EXPECT_EQ(c.halo.refreshReals(ps.data(vel), 2), 0);
+  EXPECT_EQ(mirror.apply(ps, c.halo, ps.data(vel), true), 0);
+  GfdOperators<2>     op(ps, c.st);
+  std::vector<double> lap(2 * ps.numOwned()), div(ps.numOwned());
+  op.laplacian(ps.data(vel), 2, lap.data());
+  op.divergence(ps.data(vel), div.data());
+  double e[3] = {0, 0, 0};
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    const Point<2> &x = ps.x[i];
+    if (!isFluid(ps.kind[i])) continue;
+    const double el = (Point<2>(lap[2 * i], lap[2 * i + 1]) - NoSlipLaplacian(x)).norm();
+    if (x[1] < dx && x[0] > 0.25 && x[0] < 0.75) e[0] = std::max(e[0], el), e[2] = std::max(e[2], std::abs(div[i]));
+    if (std::abs(x[0] - 0.5) < 0.2 && std::abs(x[1] - 0.5) < 0.2) e[1] = std::max(e[1], el);
+  }
+  MPI_Allreduce(MPI_IN_PLACE, e, 3, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "[%s%s] dx %.4f: viscous Laplacian error first row %.3e, interior %.3e; divergence first row %.3e\n", mirrorOptions,
+              fitLaplacian ? " fit Laplacian" : "", dx, e[0], e[1], e[2]);
+  return {e[0], e[1], e[2]};
+}
+
+} // namespace
+
+// Next to a no-slip wall the odd mirror u_d = -u(x_m) sets the extended field's wall-normal
+// curvature to zero, and eq. 13 is not exact for quadratics on the first row's stencil (the wall
+// particles sit half a spacing from it, staggered): the first row's viscous Laplacian misses a fixed
+// share of u_yy at every spacing (0.24 against |u_yy| = 0.75 here; 0.088 of it with the exact field in
+// the dummies, eq. 13's own). The interior is second order, the fit divergence first order in the
+// first row. With both curvatures in the mirror and the fit's Laplacian the first row converges.
+TEST(WallMirror, NoSlipOperatorsNearTheWall)
+{
+  const NearWallErrors a = NoSlipOperatorErrors(0.05), b = NoSlipOperatorErrors(0.025), c = NoSlipOperatorErrors(0.0125);
+  EXPECT_GT(std::log2(b.lapInterior / c.lapInterior), 1.9);
+  EXPECT_GT(std::log2(b.divFirstRow / c.divFirstRow), 0.85);
+  EXPECT_NEAR(c.lapFirstRow / a.lapFirstRow, 1.0, 0.05) << "the first row's error is a fixed share of u_yy";
+  EXPECT_GT(c.lapFirstRow, 0.2 * 12 * Pw(0.5, 0)) << "against |u_yy| = 12 P(x) at the wall";
+  const char *curved = "-dummy_tangential_curvature -dummy_normal_curvature";
+  const NearWallErrors d = NoSlipOperatorErrors(0.05, curved, true), e = NoSlipOperatorErrors(0.025, curved, true), f = NoSlipOperatorErrors(0.0125, curved, true);
+  EXPECT_GT(std::log2(d.lapFirstRow / e.lapFirstRow), 0.9);
+  EXPECT_GT(std::log2(e.lapFirstRow / f.lapFirstRow), 0.9);
+  EXPECT_LT(f.lapFirstRow, 0.1 * c.lapFirstRow);
+  EXPECT_GT(std::log2(e.divFirstRow / f.divFirstRow), 1.8) << "the normal curvature makes the divergence second order";
 }

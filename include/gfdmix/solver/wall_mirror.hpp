@@ -8,6 +8,9 @@
 // The odd reflection also drops the wall-normal velocity's curvature, which makes the divergence of
 // the first fluid row first order; -dummy_normal_curvature adds it back from the quadratic fit
 // (second order, tests/unit/test_wall_divergence.cpp; a diagnostic, docs/walls.md).
+// It drops the tangential velocity's wall-normal curvature as well (u_t,nn = dp/dt / nu at a wall),
+// so the first fluid row's viscous Laplacian misses a fixed share of it at every spacing;
+// -dummy_tangential_curvature adds it back the same way (tests/unit/test_wall_mirror.cpp).
 //
 // Parallel: x_m can lie farther from d than the halo reaches (4 dx for the outer layer, 5.7 dx at a
 // corner), so every rank adds its owned particles' contributions to the MLS moments of all mirror
@@ -58,7 +61,8 @@ public:
 
 private:
   // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
-  // curv (optional): d2u_n/dn2 behind flat walls from the quadratic fit, by slot (0 at corners).
+  // curv (optional): Dim per slot behind flat walls, from the quadratic fit: d2u_n/dn2 for the
+  // normal component (by continuity), d2u_t/dn2 for the tangential ones (0 at corners).
   PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr, int nc = Dim) const;
   template <class F>
   void forEachMirrorPoint(const Point<Dim> &x, F &&f) const;
@@ -67,6 +71,7 @@ private:
   PetscBool                              mirror_ = PETSC_TRUE, ppe_ = PETSC_TRUE;
   bool                                   quadratic_ = false; // quadratic MLS at the mirror point
   PetscBool                              curvature_ = PETSC_FALSE; // -dummy_normal_curvature
+  PetscBool                              tangential_ = PETSC_FALSE; // -dummy_tangential_curvature
   int                                    wallVel_ = -1;
   PetscReal                              h_ = 0;
   std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot
