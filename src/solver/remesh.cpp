@@ -1,4 +1,5 @@
-// Remeshed convection: the velocity re-sampled at the departure points from the quadratic fit.
+// Remeshed convection: the velocity re-sampled at the departure points, by default from the stored
+// quadratic fit about each particle.
 #include <gfdmix/gfd/polynomial_refit.hpp>
 #include <gfdmix/solver/remesh.hpp>
 
