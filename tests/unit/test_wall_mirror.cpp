@@ -19,18 +19,30 @@ Point<2> Field(const Point<2> &x)
                   -0.2 + 0.4 * x[0] + 0.9 * x[1] - 1.7 * x[0] * x[0] + 0.8 * x[0] * x[1] - 0.5 * x[1] * x[1]);
 }
 
+// The cavity's initial cloud with a wall mirror set up from the options in the database.
+struct MirroredCloud {
+  test::CavityCloud c;
+  WallMirror<2>     mirror;
+  int               vel = -1;
+  explicit MirroredCloud(const char *options)
+  {
+    EXPECT_EQ(PetscOptionsClear(nullptr), 0);
+    EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
+    EXPECT_EQ(mirror.setFromOptions(PETSC_COMM_WORLD), 0);
+    EXPECT_EQ(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror.registerFields(ps); }), 0);
+    vel = c.ps.fieldIndex("velocity");
+    EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, c.ps, vel, c.scene.smoothingLength()), 0);
+  }
+};
+
 // Largest |u_d - (2 u_w - u(x_m))| over all dummies, with u(x_m) from the field itself.
 double MirrorError(const char *options)
 {
-  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
-  test::CavityCloud c;
-  WallMirror<2>     mirror;
-  EXPECT_EQ(mirror.setFromOptions(PETSC_COMM_WORLD), 0);
-  EXPECT_EQ(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror.registerFields(ps); }), 0);
+  MirroredCloud   m(options);
+  auto           &c = m.c;
+  auto           &mirror = m.mirror;
   ParticleSet<2> &ps  = c.ps;
-  const int       vel = ps.fieldIndex("velocity");
-  EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, ps, vel, c.scene.smoothingLength()), 0);
+  const int       vel = m.vel;
   std::vector<Point<2>> wall(ps.numOwned());
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     wall[i] = Point<2>(ps.data(vel)[2 * i], ps.data(vel)[2 * i + 1]); // the scene's wall velocity
@@ -102,15 +114,11 @@ NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", b
 {
   char options[256];
   PetscSNPrintf(options, sizeof(options), "-dx %g %s", dx, mirrorOptions);
-  EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
-  test::CavityCloud c;
-  WallMirror<2>     mirror;
-  EXPECT_EQ(mirror.setFromOptions(PETSC_COMM_WORLD), 0);
-  EXPECT_EQ(c.build(PETSC_COMM_WORLD, [&](ParticleSet<2> &ps) { return mirror.registerFields(ps); }), 0);
-  ParticleSet<2> &ps  = c.ps;
-  const int       vel = ps.fieldIndex("velocity");
-  EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, ps, vel, c.scene.smoothingLength()), 0);
+  MirroredCloud   m(options);
+  auto           &c      = m.c;
+  auto           &mirror = m.mirror;
+  ParticleSet<2> &ps     = c.ps;
+  const int       vel    = m.vel;
   EXPECT_EQ(BuildStencils(ps, c.nl, c.scene.smoothingLength(), &c.st, 1, true, nullptr), 0);
   c.st.gradientFromFit  = true; // the shipped -projection_gradient fit
   c.st.laplacianFromFit = fitLaplacian;
