@@ -16,11 +16,11 @@ using Coeffs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTerm
 
 // Exponents of the monomials of total degree 1..degree in Dim variables, lowest degree first.
 template <int Dim>
-std::vector<std::array<int, Dim>> Monomials(int degree)
+std::vector<std::array<int, Dim>> Monomials(int degree, int lowest = 1)
 {
   std::vector<std::array<int, Dim>> all;
   std::array<int, Dim>              e{};
-  // Every exponent vector with entries 0..degree, kept if its total degree is 1..degree.
+  // Every exponent vector with entries 0..degree, kept if its total degree is lowest..degree.
   const int                         base = degree + 1;
   int                               count = 1;
   for (int d = 0; d < Dim; ++d) count *= base;
@@ -31,7 +31,7 @@ std::vector<std::array<int, Dim>> Monomials(int degree)
       rest /= base;
       total += e[d];
     }
-    if (total >= 1 && total <= degree) all.push_back(e);
+    if (total >= lowest && total <= degree) all.push_back(e);
   }
   std::stable_sort(all.begin(), all.end(), [](const auto &a, const auto &b) {
     int ta = 0, tb = 0;
@@ -53,53 +53,27 @@ void Evaluate(const std::vector<std::array<int, Dim>> &mono, const Point<Dim> &s
   }
 }
 
-// Fits f_j - f_i over i's neighbours with the monomials `mono`; false if they do not determine it.
+// Weighted least-squares fit of the monomials `mono` in (x_j - centre) / h over i and its
+// neighbours, weights W(|x_j - centre| / h), to f_j - f_i (anchored: a Taylor fit about x_i, with
+// mono of degree >= 1) or to f_j (mono with the constant: moving least squares about centre);
+// false if they do not determine it.
 template <int Dim>
-bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const std::vector<std::array<int, Dim>> &mono, const double *f, int ncomp,
-         Coeffs &a, double *pivot)
+bool Fit(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const Point<Dim> &centre, const std::vector<std::array<int, Dim>> &mono,
+         const double *f, int ncomp, bool anchored, Coeffs &a, double *pivot)
 {
-  const int nb = static_cast<int>(mono.size());
-  Normal    M  = Normal::Zero(nb, nb);
-  Coeffs    rhs = Coeffs::Zero(nb, ncomp);
-  Basis     P(nb);
-  for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-    const PetscInt   j = nl.index[k];
-    const Point<Dim> r = (ps.x[j] - ps.x[i]) / h;
-    const double     w = QuinticKernel(r.norm());
-    if (w <= 0) continue;
-    Evaluate<Dim>(mono, r, P);
-    M.noalias() += w * P * P.transpose();
-    for (int c = 0; c < ncomp; ++c) rhs.col(c) += w * (f[j * ncomp + c] - f[i * ncomp + c]) * P;
-  }
-  Eigen::LDLT<Normal> ldlt(M);
-  const auto                   D = ldlt.vectorD();
-  *pivot                         = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
-  if (ldlt.info() != Eigen::Success || !(*pivot > 1e-12)) return false;
-  a = ldlt.solve(rhs);
-  return true;
-}
-
-// Fits f_j = sum_m a_m P_m((x_j - c)/h) (constant included) over i and its neighbours with weights
-// W(|x_j - c| / h) about the point c; false if they do not determine it.
-template <int Dim>
-bool FitAbout(const ParticleSet<Dim> &ps, const NeighborList &nl, PetscReal h, PetscInt i, const Point<Dim> &c, const std::vector<std::array<int, Dim>> &mono,
-              const double *f, int ncomp, Coeffs &a, double *pivot)
-{
-  const int nb  = static_cast<int>(mono.size()) + 1;
+  const int nb  = static_cast<int>(mono.size());
   Normal    M   = Normal::Zero(nb, nb);
   Coeffs    rhs = Coeffs::Zero(nb, ncomp);
-  Basis     P(nb - 1), Q(nb);
+  Basis     P(nb);
   auto      add = [&](PetscInt j) {
-    const Point<Dim> r = (ps.x[j] - c) / h;
+    const Point<Dim> r = (ps.x[j] - centre) / h;
     const double     w = QuinticKernel(r.norm());
     if (w <= 0) return;
     Evaluate<Dim>(mono, r, P);
-    Q[0] = 1;
-    Q.tail(nb - 1) = P;
-    M.noalias() += w * Q * Q.transpose();
-    for (int k = 0; k < ncomp; ++k) rhs.col(k) += w * f[j * ncomp + k] * Q;
+    M.noalias() += w * P * P.transpose();
+    for (int c = 0; c < ncomp; ++c) rhs.col(c) += w * (f[j * ncomp + c] - (anchored ? f[i * ncomp + c] : 0.0)) * P;
   };
-  add(i);
+  add(i); // anchored: adds nothing (f_i - f_i = 0)
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) add(nl.index[k]);
   Eigen::LDLT<Normal> ldlt(M);
   const auto          D = ldlt.vectorD();
@@ -129,8 +103,8 @@ PetscErrorCode RefitShift(const ParticleSet<Dim> &ps, const NeighborList &nl, Pe
     double      pivot;
     const auto *mono = &high;
     // The corner of a free cloud can hold fewer neighbours than a cubic has terms: quadratic there.
-    bool ok = Fit<Dim>(ps, nl, h, i, high, f, ncomp, a, &pivot);
-    if (!ok && degree > 2) ok = Fit<Dim>(ps, nl, h, i, *(mono = &quad), f, ncomp, a, &pivot);
+    bool ok = Fit<Dim>(ps, nl, h, i, ps.x[i], high, f, ncomp, true, a, &pivot);
+    if (!ok && degree > 2) ok = Fit<Dim>(ps, nl, h, i, ps.x[i], *(mono = &quad), f, ncomp, true, a, &pivot);
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT, "Singular shift refit (-shift_correction) at particle gid %" PetscInt_FMT " with %" PetscInt_FMT " neighbours: relative pivot %g",
                ps.gid[i], nl.rowSize(i), pivot);
     Evaluate<Dim>(*mono, s, P);
@@ -145,8 +119,8 @@ PetscErrorCode MlsAtShiftedPoints(const ParticleSet<Dim> &ps, const NeighborList
   PetscFunctionBeginUser;
   PetscCheck(degree >= 1 && degree <= 4, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Moving least-squares degree %d: accepted 1 to 4", degree);
   PetscCheck(ncomp <= kMaxComp, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Moving least squares of a %d-component field: at most %d", ncomp, kMaxComp);
-  std::vector<std::vector<std::array<int, Dim>>> mono; // degree, degree - 1, ..., 1
-  for (int p = degree; p >= 1; --p) mono.push_back(Monomials<Dim>(p));
+  std::vector<std::vector<std::array<int, Dim>>> mono; // degree, degree - 1, ..., 1, each with the constant
+  for (int p = degree; p >= 1; --p) mono.push_back(Monomials<Dim>(p, 0));
   Coeffs a;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = f[i * ncomp + c];
@@ -156,7 +130,7 @@ PetscErrorCode MlsAtShiftedPoints(const ParticleSet<Dim> &ps, const NeighborList
     double pivot;
     bool   ok = false;
     // The corner of a free cloud may not determine the full degree: the next lower one there.
-    for (size_t k = 0; k < mono.size() && !ok; ++k) ok = FitAbout<Dim>(ps, nl, h, i, xc, mono[k], f, ncomp, a, &pivot);
+    for (size_t k = 0; k < mono.size() && !ok; ++k) ok = Fit<Dim>(ps, nl, h, i, xc, mono[k], f, ncomp, false, a, &pivot);
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
                "Singular moving least-squares fit at the departure point of particle gid %" PetscInt_FMT " with %" PetscInt_FMT " neighbours: relative pivot %g", ps.gid[i], nl.rowSize(i), pivot);
     for (int c = 0; c < ncomp; ++c) out[i * ncomp + c] = a(0, c);

@@ -2,6 +2,7 @@
 // orthogonal, G^T G p = G^T u*/dt; symmetric, K p = G^T u*/dt with K a compact Laplacian.
 #include <gfdmix/core/log_events.hpp>
 #include <gfdmix/solver/gradient_matrix.hpp>
+#include <gfdmix/core/options.hpp>
 #include <gfdmix/solver/orthogonal_projection.hpp>
 
 namespace gfdmix {
@@ -11,8 +12,6 @@ PetscErrorCode OrthogonalProjection<Dim>::setFromOptions(MPI_Comm comm, PetscRea
 {
   const char *kinds[] = {"approximate", "orthogonal", "symmetric"};
   PetscInt    kind    = static_cast<PetscInt>(kind_);
-  const char *laps[]  = {"nearest", "kernel"};
-  PetscInt    lap     = kernelLaplacian_ ? 1 : 0;
   PetscFunctionBeginUser;
   comm_    = comm;
   spacing_ = spacing;
@@ -20,13 +19,12 @@ PetscErrorCode OrthogonalProjection<Dim>::setFromOptions(MPI_Comm comm, PetscRea
   PetscCall(PetscOptionsEList("-projection",
                               "Projection: approximate (the paper's PPE with the Laplacian of eq. 13), orthogonal (G^T G p = G^T u*/dt: rho(P) = 1, consistent on a lattice only; needs -eulerian) or symmetric (K p = G^T u*/dt, K the nearest-neighbour Laplacian: P symmetric with eigenvalues in [0, 1]; needs -eulerian)",
                               "gfdmix", kinds, 3, kinds[kind], &kind, nullptr));
-  PetscCall(PetscOptionsEList("-projection_laplacian", "Laplacian of -projection symmetric: nearest (pairs closer than 1.3 dx, weight 1/r^2) or kernel (the eq. 13 weights, symmetrised)", "gfdmix", laps, 2,
-                              laps[lap], &lap, nullptr));
+  PetscCall(GfdOptionsTwoWay("-projection_laplacian", "Laplacian of -projection symmetric: nearest (pairs closer than 1.3 dx, weight 1/r^2) or kernel (the eq. 13 weights, symmetrised)", "nearest", "kernel",
+                             &kernelLaplacian_));
   PetscCall(PetscOptionsBool("-projection_extension_odd", "Orthogonal and symmetric projections: dummy pressures 2 p_wall - p(x_mirror) with the wall pressures as unknowns (the adjoint of the odd velocity mirror: the divergence sees flow into a wall), instead of the even extension",
                              "gfdmix", oddExtension_, &oddExtension_, nullptr));
   PetscOptionsEnd();
-  kind_            = static_cast<Variant>(kind);
-  kernelLaplacian_ = lap == 1;
+  kind_ = static_cast<Variant>(kind);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -65,7 +63,7 @@ PetscErrorCode OrthogonalProjection<Dim>::extension(const ParticleSet<Dim> &ps, 
   std::vector<PetscInt> dnz(n_, 0), onz(n_, 0), foot(n_, -1);
   if (oddExtension_) PetscCall(feet(ps, st, mirror, &foot));
   for (PetscInt i = 0; i < n_; ++i) {
-    if (isFluid(ps.kind[i]) || (oddExtension_ && ps.kind[i] == static_cast<int>(Kind::Wall))) dnz[i] = 1;
+    if (unknown(ps, i)) dnz[i] = 1;
     else if (ps.kind[i] == static_cast<int>(Kind::Wall))
       for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
         if (isFluid(ps.kind[nl.index[k]])) (nl.index[k] < n_ ? dnz[i] : onz[i])++;
@@ -82,7 +80,7 @@ PetscErrorCode OrthogonalProjection<Dim>::extension(const ParticleSet<Dim> &ps, 
   PetscCall(MatSetOption(Y, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   const double sign = oddExtension_ ? -1.0 : 1.0; // dummies: 2 p_foot - p(x_m), or p(x_m)
   for (PetscInt i = 0; i < n_; ++i) {
-    if (isFluid(ps.kind[i]) || (oddExtension_ && ps.kind[i] == static_cast<int>(Kind::Wall))) PetscCall(MatSetValue(Y, rowIndex[i], rowIndex[i], 1.0, ADD_VALUES));
+    if (unknown(ps, i)) PetscCall(MatSetValue(Y, rowIndex[i], rowIndex[i], 1.0, ADD_VALUES));
     if (foot[i] >= 0) PetscCall(MatSetValue(Y, rowIndex[i], rowIndex[foot[i]], 2.0, ADD_VALUES));
     if (oddExtension_ || ps.kind[i] != static_cast<int>(Kind::Wall)) continue;
     double sw = 0;

@@ -62,7 +62,7 @@ private:
   Variant   kind_          = Variant::Approximate;
   PetscReal spacing_       = 0;
   PetscReal compactRadius_ = 1.3; // in dx: the four lattice neighbours, not the diagonal ones
-  bool      kernelLaplacian_ = false;
+  PetscBool kernelLaplacian_ = PETSC_FALSE;
   PetscBool oddExtension_    = PETSC_FALSE;
   PetscInt  n_      = 0; // owned particles (PPE rows of this rank)
   Mat       X_ = nullptr, Ge_ = nullptr, N_ = nullptr;
