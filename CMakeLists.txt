@@ -35,6 +35,7 @@ add_library(gfdmix_core
   src/scenes/cavity.cpp
   src/scenes/scene_registry.cpp
   src/solver/corner_subtraction.cpp
+  src/solver/velocity_filter.cpp
   src/solver/exact_rows.cpp
   src/solver/orthogonal_projection.cpp
   src/solver/gradient_matrix.cpp

@@ -35,6 +35,7 @@ gfdmix_add_test(NAME shifting SOURCES unit/test_shifting.cpp RANKS 1 2 LABELS nu
 gfdmix_add_test(NAME singular_flow SOURCES unit/test_singular_flow.cpp RANKS 1 LABELS numerics)
 gfdmix_add_test(NAME lid_profile SOURCES unit/test_lid_profile.cpp RANKS 1 LABELS numerics)
 gfdmix_add_test(NAME wall_mirror SOURCES unit/test_wall_mirror.cpp RANKS 1 2 LABELS numerics)
+gfdmix_add_test(NAME velocity_filter SOURCES unit/test_velocity_filter.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME graded_cloud SOURCES unit/test_graded_cloud.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME wall_divergence SOURCES unit/test_wall_divergence.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)

@@ -34,7 +34,7 @@ set(GFDMIX_BAD_INPUTS
   "refine_radius_off_lattice|-eulerian -refine_levels 1 -refine_radius 0.03|Option -refine_radius = 0.03: must be a positive multiple of -dx 0.05"
   "too_many_levels|-eulerian -refine_levels 5|Option -refine_levels = 5"
   "remesh_without_eulerian|-eulerian_convection remesh|-eulerian_convection remesh needs -eulerian"
-  "remesh_with_hybrid_rows|-eulerian -eulerian_convection remesh -ppe_wall_rhs hybrid|-eulerian_convection remesh with -ppe_wall_rhs hybrid"
+  "remesh_with_hybrid_rows|-eulerian -eulerian_convection remesh -ppe_wall_rhs hybrid -projection_filter 0|-eulerian_convection remesh with -ppe_wall_rhs hybrid and -projection_filter 0"
   "remesh_fit_without_remesh|-remesh_centre departure|-remesh_degree 2 -remesh_centre departure needs -eulerian_convection remesh"
   "remesh_degree_out_of_range|-eulerian -eulerian_convection remesh -remesh_degree 1|-remesh_degree 1 with -remesh_centre particle: accepted 2 to 4")
 foreach(entry ${GFDMIX_BAD_INPUTS})

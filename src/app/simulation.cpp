@@ -98,8 +98,22 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
   PetscFunctionBeginUser;
-  PetscCall(BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit || opt_.remesh,
-                          hField_ >= 0 ? ps_.data(hField_) : nullptr));
+  // A fit that the neighbours no longer determine is a failure of the run (a cloud torn apart by a
+  // time step beyond the limits), diagnosed like the others, on every rank together.
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+  const PetscErrorCode ierr = BuildStencils(ps_, nl_, h_, &st_, static_cast<int>(opt_.gfdOrder), shifting_.needsQuadraticFit() || opt_.projectionFit || opt_.viscousFit || opt_.remesh,
+                                            hField_ >= 0 ? ps_.data(hField_) : nullptr);
+  PetscCall(PetscPopErrorHandler());
+  PetscInt failed = ierr != 0, any = 0;
+  PetscCallMPI(MPI_Allreduce(&failed, &any, 1, MPIU_INT, MPI_MAX, comm_));
+  if (any) {
+    if (failed) {
+      char *why = nullptr;
+      PetscCall(PetscErrorMessage(ierr, nullptr, &why));
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "[rank %d] %s\n", rank_, why ? why : "stencil fit failed"));
+    }
+    PetscCall(fail(-1, "a GFD fit could not be built (the message above names the particle): its neighbours no longer span the polynomial, the cloud is too disordered; try a smaller -dt or -cfl"));
+  }
   st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
   st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;
   PetscCall(checkStencils());
@@ -268,9 +282,10 @@ PetscErrorCode Simulation<Dim>::run()
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
   // Refused here rather than at set-up, so that the frozen-step spectrum can still be measured.
-  PetscCheck(!(opt_.remesh && opt_.wallRhs > 0), comm_, PETSC_ERR_SUP,
-             "-eulerian_convection remesh with -ppe_wall_rhs %s: that step is linearly unstable under the lid (frozen-particle spectral radius 1.002 at Re = 1000, dx = 0.1, CFL 0.2, "
-             "test DISABLED_ProjectionSpectrumRemeshed.IncrementRows; 32 %% off Botella at dx = 0.05 with the limiter); use -ppe_wall_rhs velocity",
+  // With the projection filter that step is stable (ProjectionSpectrum.FilteredRemeshedStepHybridRows).
+  PetscCheck(!(opt_.remesh && opt_.wallRhs > 0 && !filter_.active()), comm_, PETSC_ERR_SUP,
+             "-eulerian_convection remesh with -ppe_wall_rhs %s and -projection_filter 0: that step is linearly unstable under the lid (frozen-particle spectral radius 1.002 at Re = 1000, dx = 0.1, CFL 0.2, "
+             "test DISABLED_ProjectionSpectrumRemeshed.IncrementRows; 32 %% off Botella at dx = 0.05 with the limiter); use -ppe_wall_rhs velocity or -projection_filter > 0",
              opt_.wallRhs == 1 ? "increment" : "hybrid");
   wallStart_  = MPI_Wtime();
   // Output times stay multiples of the interval across a restart.

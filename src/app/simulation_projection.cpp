@@ -130,6 +130,26 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCall(correctVelocity(dt, op, phi, &amax));
   PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
   for (PetscInt pass = 1; pass < opt_.ppePasses; ++pass) PetscCall(projectAgain(dt, op));
+  if (filter_.active()) PetscCall(filterVelocity());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -projection_filter: u -= eps h^4 L(L u) after the projection. With -singular_subtraction it acts
+// on the smooth part u - r, as the other operators do, whose dummies mirror about u_w - r_w.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::filterVelocity()
+{
+  PetscFunctionBeginUser;
+  const double *uw    = homogeneous_ ? nullptr : ps_.data(wallVel_);
+  const bool    split = corner_.active() && !homogeneous_;
+  if (split) {
+    corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
+    filterWall_.assign(uw, uw + static_cast<size_t>(ps_.numTotal()) * Dim);
+    for (size_t k = 0; k < filterWall_.size(); ++k) filterWall_[k] -= corner_.wallShare()[k];
+    uw = filterWall_.data();
+  }
+  PetscCall(filter_.apply(ps_, halo_, mirror_, st_, uw, h_, hField_ >= 0 ? ps_.data(hField_) : nullptr, ps_.data(vel_)));
+  if (split) corner_.restoreTo(ps_, *scene_, ps_.data(vel_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -209,6 +229,7 @@ template PetscErrorCode Simulation<2>::subtractOldPressureGradient(PetscReal);
 template void Simulation<2>::ppeRightHandSide(PetscReal, const GfdOperators<2> &, bool);
 template void Simulation<2>::relaxCarriedDivergence(PetscReal, const GfdOperators<2> &, const double *);
 template PetscErrorCode Simulation<2>::project(PetscReal);
+template PetscErrorCode Simulation<2>::filterVelocity();
 template PetscErrorCode Simulation<2>::solvePpe(PetscReal, double *, SolveStats *);
 template PetscErrorCode Simulation<2>::correctVelocity(PetscReal, const GfdOperators<2> &, const double *, PetscReal *);
 template PetscErrorCode Simulation<2>::projectAgain(PetscReal, const GfdOperators<2> &);

@@ -21,6 +21,7 @@ PetscErrorCode GetLogEvents(const LogEvents **events)
     PetscCall(PetscLogEventRegister("GFDPPEAssembly", ev.classId, &ev.ppeAssembly));
     PetscCall(PetscLogEventRegister("GFDPPESolve", ev.classId, &ev.ppeSolve));
     PetscCall(PetscLogEventRegister("GFDCorrection", ev.classId, &ev.correction));
+    PetscCall(PetscLogEventRegister("GFDFilter", ev.classId, &ev.filter));
     PetscCall(PetscLogEventRegister("GFDShifting", ev.classId, &ev.shifting));
     PetscCall(PetscLogEventRegister("GFDWrite", ev.classId, &ev.write));
     PetscCall(PetscLogEventRegister("GFDTermState", ev.classId, &ev.termState));

@@ -24,8 +24,8 @@ static PetscErrorCode QuadraticRow(const ParticleSet<Dim> &ps, const NeighborLis
   const auto      D   = ldlt.vectorD();
   const PetscReal rel = D.minCoeff() / std::max(D.maxCoeff(), 1e-300);
   PetscCheck(ldlt.info() == Eigen::Success && rel > 1e-10, PETSC_COMM_SELF, PETSC_ERR_MAT_LU_ZRPVT,
-             "Singular second-order GFD fit (-gfd_order 2) at particle gid %" PetscInt_FMT " (kind %d) with %" PetscInt_FMT
-             " neighbours: relative pivot %g; it needs neighbours that span a quadratic within 3h (use -gfd_order 1)",
+             "Singular quadratic least-squares fit (used by -gfd_order 2, the fit gradient, the fit Laplacian, the shifting correction and the remeshed step) at particle gid %" PetscInt_FMT " (kind %d) with %" PetscInt_FMT
+             " neighbours: relative pivot %g; it needs neighbours that span a quadratic within 3h",
              ps.gid[i], ps.kind[i], nl.rowSize(i), (double)rel);
   for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
     const Vec a = ldlt.solve(st->w[k] * QuadraticBasis<Dim>((ps.x[nl.index[k]] - ps.x[i]) / h));

@@ -68,6 +68,10 @@ TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributed
 // departure-point fit.
 TEST(CavityRun, DistributedEqualsSerialWithCurvedMirror) { CheckDistributedEqualsSerial("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit"); }
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAboutTheDeparturePoint) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -remesh_centre departure -remesh_degree 4"); }
+// The default filter after the projection mirrors and extends L u across ranks (DistributedEqualsSerial);
+// without it, the paper's projection; with the subtraction it acts on the smooth part.
+TEST(CavityRun, DistributedEqualsSerialWithoutProjectionFilter) { CheckDistributedEqualsSerial("-projection_filter 0"); }
+TEST(CavityRun, DistributedEqualsSerialWithProjectionFilterAndCornerSubtraction) { CheckDistributedEqualsSerial("-projection_filter 1e-3 -singular_subtraction -eulerian -eulerian_convection remesh"); }
 // The wall rows' increment source reads the velocities of ghosts; the curvature goes through the mirror fit.
 TEST(CavityRun, DistributedEqualsSerialWithHybridWallRows) { CheckDistributedEqualsSerial("-ppe_wall_rhs hybrid -dummy_normal_curvature"); }
 // The configuration recommended for fine spacings: the hybrid rows keep the velocity form at the lid
@@ -171,12 +175,13 @@ TEST(CavityRun, ProjectionRemovesDivergenceAwayFromLidCorners)
 // -ppe_exact_rows: on its rows the PPE is the product of the divergence and gradient the step uses,
 // so the divergence after the correction there is the uniform compatibility source times dt, at
 // the fluid particles next to the lid corners where the default leaves about 5 (U / dx = 20).
+// Measured without the projection filter, which changes u after the correction.
 TEST(CavityRun, ExactRowsRemoveTheCornerDivergence)
 {
   double corner[2];
   for (int exact = 0; exact < 2; ++exact) {
     Simulation<2> sim;
-    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, exact ? "-ppe_exact_rows wall_jumps" : "", 5), 0);
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, exact ? "-ppe_exact_rows wall_jumps -projection_filter 0" : "-projection_filter 0", 5), 0);
     const auto &ps  = sim.particles();
     const int   div = ps.fieldIndex("divergence");
     double      loc = 0;
@@ -271,7 +276,8 @@ TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDi
 // On fixed particles at Re = 1000, forward Euler with the central convection term blows up (at
 // t = 1.75 next to the downstream lid end, docs/cavity_results.md); the remeshed convection must
 // stay bounded to t = 2, with no fluid speed above the lid's. Both are run, so the test sees the
-// difference.
+// difference; with the paper's projection (-projection_filter 0): the default filter damps the
+// central term's grid-scale growth too, and that run reaches t = 2 (not followed further).
 TEST(CavityRun, RemeshedConvectionIsStableAtRe1000)
 {
   PetscInt reached[2] = {0, 0};
@@ -279,7 +285,7 @@ TEST(CavityRun, RemeshedConvectionIsStableAtRe1000)
   double   umax       = 0;
   for (int remesh = 0; remesh < 2; ++remesh) {
     Simulation<2> sim;
-    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, remesh ? "-re 1000 -t_end 3 -eulerian -eulerian_convection remesh" : "-re 1000 -t_end 3 -eulerian", 0), 0);
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, remesh ? "-re 1000 -t_end 3 -eulerian -eulerian_convection remesh -projection_filter 0" : "-re 1000 -t_end 3 -eulerian -projection_filter 0", 0), 0);
     PetscErrorCode ierr = PETSC_SUCCESS;
     for (; sim.time() < 2.0 && !ierr; ++reached[remesh]) {
       ASSERT_EQ(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), 0);

@@ -2,7 +2,8 @@
 // issue point 9: the projection's spectral radius). gfdmix's projection is the paper's approximate
 // one, P = I - G A^-1 D with A the eq. 13 Laplacian: consistent on disordered clouds, but A is not
 // D G, and P has real eigenvalues slightly above 1 (+2e-3) next to the walls that do not shrink as
-// the spacing does. The alternatives measured here have rho(P) = 1 by construction:
+// the spacing does (all measured with -projection_filter 0: the default filter after the projection
+// removes that growth, test_projection_spectrum.cpp). The alternatives measured here have rho(P) = 1 by construction:
 //  - orthogonal: P = I - G (G^T G)^+ G^T, the pressure extended evenly to walls and dummies. Its
 //    step P (I + dt T) is stable at every time step, but its divergence, -G^T, is consistent only
 //    on a lattice: on a cloud jittered by 0.2 dx it changes a smooth solenoidal field by 50-60 %,
@@ -36,7 +37,7 @@ Pieces Build(const std::string &options, double dt, bool withPaper, PetscInt ste
 {
   Pieces pc;
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, ("-scene cavity " + options).c_str()), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, ("-scene cavity -projection_filter 0 " + options).c_str()), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_constructions_output -t_end 100 -ppe_ksp_rtol 1e-12 -ppe_warm_start 0"), 0);
   Simulation<2> sim;
   EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
@@ -129,7 +130,7 @@ double OrthogonalChange(const Pieces &pc)
 double ApproximateChange(const std::string &options)
 {
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, ("-scene cavity " + options).c_str()), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, ("-scene cavity -projection_filter 0 " + options).c_str()), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, "-output_dir test_constructions_output -t_end 100 -ppe_ksp_rtol 1e-12 -ppe_warm_start 0"), 0);
   Simulation<2> sim;
   EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);

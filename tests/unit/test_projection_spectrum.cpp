@@ -3,6 +3,8 @@
 // regular lattice, a jittered cloud and a particle set taken from a running Re = 1000 cavity, with
 // either projection gradient (-projection_gradient).
 // The projection P alone is reported (it exceeds 1 slightly next to walls; viscosity bounds S).
+// These measure the paper's projection (-projection_filter 0); the filtered one, the default, is
+// checked by CheckFiltered, which asserts rho(P) <= 1 as well.
 #include <gfdmix/app/simulation.hpp>
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
@@ -50,7 +52,7 @@ Radii Measure(const char *options, PetscInt steps, PetscReal dt)
 void CheckSet(const char *set, PetscInt steps, PetscReal dt = 0.02)
 {
   for (const char *re : {"-re 100", "-re 1000"}) {
-    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 ") + re + " " + set;
+    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 -projection_filter 0 ") + re + " " + set;
     const Radii       r    = Measure(opts.c_str(), steps, dt);
     EXPECT_LE(r.S, 1 + 1e-9) << opts;
   }
@@ -117,6 +119,43 @@ TEST(ProjectionSpectrum, TwoPassesRegularLattice) { CheckSet("-ppe_passes 2 -ppe
 TEST(DISABLED_ProjectionSpectrumTwoPasses, JitteredCloud) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature -jitter 0.2", 0); }
 TEST(ProjectionSpectrum, TwoPassesParticlesFromARun) { CheckSet("-ppe_passes 2 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 
+// The fourth-order filter after the projection (-projection_filter eps, solver/velocity_filter):
+// u -= eps h^4 L(L u) damps the grid-scale modes on which the approximate projection grows (the
+// alternating wall-normal velocities of the first fluid row, and interior modes of disordered
+// clouds), so that P itself is a contraction. Measured at dx = 0.1 with eps = 1e-3: rho(P) - 1 =
+// -1.4e-4 / -1.2e-4 / -1.5e-4 on the lattice / jittered cloud / particles of a run, against +2.0e-3 /
+// +3.3e-3 / +2.9e-3 without it (eps = 3e-4 leaves +1.6e-5 on the jittered cloud; at dx = 0.05,
+// eps = 1e-3: -1.0e-5 / -8.4e-6, the filter's damping of the smoothest modes shrinking with h).
+// With P a contraction the small time steps at which the step used to grow are stable as well.
+void CheckFiltered(const char *set, PetscInt steps, PetscReal dt = 0.02)
+{
+  for (const char *re : {"-re 100", "-re 1000"}) {
+    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 -projection_filter 1e-3 ") + re + " " + set;
+    const Radii       r    = Measure(opts.c_str(), steps, dt);
+    EXPECT_LE(r.P, 1 + 1e-12) << opts;
+    EXPECT_LE(r.S, 1 + 1e-9) << opts;
+  }
+}
+TEST(ProjectionSpectrum, FilteredRegularLattice) { CheckFiltered("", 0); }
+TEST(ProjectionSpectrum, FilteredJitteredCloud) { CheckFiltered("-jitter 0.2", 0); }
+TEST(ProjectionSpectrum, FilteredParticlesFromARun) { CheckFiltered("", 150); }
+// Unfiltered, the jittered cloud's step grows at CFL 0.05 / 0.025: +1.4e-3 / +2.3e-3 (Re = 1000;
+// +9.2e-4 / +1.9e-3 with the increment wall rows, DISABLED_ProjectionSpectrumSmallStep).
+TEST(ProjectionSpectrum, FilteredSmallStepJitteredCloud)
+{
+  CheckFiltered("-jitter 0.2", 0, 0.005);
+  CheckFiltered("-jitter 0.2", 0, 0.0025);
+  CheckFiltered("-jitter 0.2 -ppe_wall_rhs increment -dummy_normal_curvature", 0, 0.0025);
+}
+// The remeshed step below CFL 0.2 (unfiltered +3.1e-4 / +6.6e-4 at CFL 0.1 / 0.05) and with the
+// hybrid wall rows (unfiltered +2.1e-3 at CFL 0.2), linearised about 150 steps of its run.
+TEST(ProjectionSpectrum, FilteredRemeshedStepSmallTimeStep)
+{
+  CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.01);
+  CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005);
+}
+TEST(ProjectionSpectrum, FilteredRemeshedStepHybridRows) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
+
 // The remeshed step on fixed particles (-eulerian -eulerian_convection remesh), linearised about the
 // state of a run (150 steps, t = 3): after the projection, the re-sampling at the departure points
 // of that state's velocity, frozen like the particles. Without its limiter, which is not linear.
@@ -166,7 +205,7 @@ std::vector<double> FrozenOperator(const char *options, PetscReal dt, bool withT
 {
   std::vector<double> m;
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
-  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-scene cavity -dx 0.1 -re 1000 -jitter 0.2 -ppe_wall_rhs increment -dummy_normal_curvature -output_dir test_spectrum_output -ppe_ksp_rtol 1e-13 -ppe_warm_start 0"), 0);
+  EXPECT_EQ(PetscOptionsInsertString(nullptr, "-scene cavity -dx 0.1 -re 1000 -jitter 0.2 -ppe_wall_rhs increment -dummy_normal_curvature -projection_filter 0 -output_dir test_spectrum_output -ppe_ksp_rtol 1e-13 -ppe_warm_start 0"), 0);
   EXPECT_EQ(PetscOptionsInsertString(nullptr, options), 0);
   Simulation<2> sim;
   EXPECT_EQ(sim.setUp(PETSC_COMM_WORLD), 0);
@@ -213,7 +252,7 @@ TEST(ProjectionSpectrum, NarrowKernelHybridRowsParticlesFromARun) { CheckSet("-h
 void CheckAdjointPair(const char *projection, const char *set, PetscInt steps)
 {
   for (const char *re : {"-re 100", "-re 1000"}) {
-    const std::string opts = std::string("-scene cavity -dx 0.1 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection ") + projection + " " + re + " " + set;
+    const std::string opts = std::string("-scene cavity -dx 0.1 -projection_filter 0 -eulerian -eulerian_convection remesh -remesh_limit 0 -projection ") + projection + " " + re + " " + set;
     const Radii       r    = Measure(opts.c_str(), steps, 0.02);
     EXPECT_LE(r.P, 1 + 1e-12) << opts;
     EXPECT_LE(r.S, 1 + 1e-9) << opts;

@@ -7,6 +7,7 @@
 #include <gfdmix/parallel/halo.hpp>
 #include <gfdmix/scenes/scene.hpp>
 #include <gfdmix/solver/corner_subtraction.hpp>
+#include <gfdmix/solver/velocity_filter.hpp>
 #include <gfdmix/solver/orthogonal_projection.hpp>
 #include <gfdmix/solver/projection.hpp>
 #include <gfdmix/solver/shifting.hpp>
@@ -83,6 +84,7 @@ private:
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
   PetscErrorCode solvePpe(PetscReal dt, double *x, SolveStats *stats);
+  PetscErrorCode filterVelocity();
   PetscErrorCode correctVelocity(PetscReal dt, const GfdOperators<Dim> &op, const double *phi, PetscReal *amax);
   PetscErrorCode projectAgain(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
@@ -143,6 +145,7 @@ private:
   Shifting<Dim>                         shifting_;
   WallMirror<Dim>                       mirror_;
   CornerSubtraction<Dim>                corner_;
+  VelocityFilter<Dim>                   filter_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
@@ -162,7 +165,7 @@ private:
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_, filterWall_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;

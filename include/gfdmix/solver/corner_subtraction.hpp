@@ -37,6 +37,8 @@ public:
   // right-hand side), per owned particle: the part of D(u) that belongs to the corner flow, so that
   // D(u) - tau is the scheme's divergence.
   const std::vector<double> &divergence() const { return tau_; }
+  // chi u_s at each dummy's wall point (Dim per particle, zero elsewhere): the wall value of r.
+  const std::vector<double> &wallShare() const { return uw_; }
 
   // Around the shifting's Taylor correction: removeFrom subtracts chi u_s (at the current positions;
   // r on dummies) from u on owned and ghost particles, restoreTo adds chi u_s back at the fluid

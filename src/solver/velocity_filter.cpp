@@ -1,0 +1,54 @@
+// Fourth-order velocity filter after the projection (see the header for why).
+#include <gfdmix/core/log_events.hpp>
+#include <gfdmix/core/options.hpp>
+#include <gfdmix/solver/velocity_filter.hpp>
+
+namespace gfdmix {
+
+template <int Dim>
+PetscErrorCode VelocityFilter<Dim>::setFromOptions(MPI_Comm comm)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, "projection_", "Velocity filter after the projection", "gfdmix");
+  PetscCall(GfdOptionsRangeReal("-filter", "Strength eps of the fourth-order filter u -= eps h^4 L(L u) after each projection, which makes the frozen projection a contraction (0: off, the paper's projection)", &eps_, 0, Bound::Closed, 0.01, Bound::Closed, nullptr));
+  PetscOptionsEnd();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode VelocityFilter<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, const WallMirror<Dim> &mirror, const Stencils<Dim> &st, const double *uw, PetscReal h, const double *hField, double *u)
+{
+  const LogEvents *ev;
+  PetscFunctionBeginUser;
+  PetscCall(GetLogEvents(&ev));
+  PetscCall(PetscLogEventBegin(ev->filter, 0, 0, 0, 0));
+  const PetscInt    n = ps.numOwned(), nt = ps.numTotal();
+  GfdOperators<Dim> op(ps, st);
+  // First Laplacian: of u with its own wall closure (a copy, so the step's dummies stay as they were).
+  ext_.assign(u, u + static_cast<size_t>(nt) * Dim);
+  PetscCall(mirror.applyWith(ps, halo, ext_.data(), uw));
+  lap_.assign(static_cast<size_t>(nt) * Dim, 0.0);
+  op.laplacian(ext_.data(), Dim, lap_.data());
+  // Second: of L u, each component extended evenly to walls and dummies.
+  scalar_.resize(nt);
+  for (int d = 0; d < Dim; ++d) {
+    for (PetscInt i = 0; i < nt; ++i) scalar_[i] = i < n && isFluid(ps.kind[i]) ? lap_[i * Dim + d] : 0.0;
+    PetscCall(halo.refreshReals(scalar_.data(), 1));
+    PetscCall(mirror.applyEven(ps, halo, st, scalar_.data()));
+    for (PetscInt i = 0; i < nt; ++i) ext_[i * Dim + d] = scalar_[i];
+  }
+  op.laplacian(ext_.data(), Dim, lap_.data());
+  for (PetscInt i = 0; i < n; ++i) {
+    if (!isFluid(ps.kind[i])) continue;
+    const double hi = hField ? hField[i] : h, h2 = hi * hi, c = eps_ * h2 * h2;
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] -= c * lap_[i * Dim + d];
+  }
+  PetscCall(halo.refreshReals(u, Dim));
+  PetscCall(PetscLogEventEnd(ev->filter, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template class VelocityFilter<2>;
+template class VelocityFilter<3>;
+
+} // namespace gfdmix
