@@ -4,6 +4,7 @@
 // the change per unit time is then third order in the interior. The projection-stability side is in
 // test_projection_spectrum.cpp (ProjectionSpectrum.Filtered*).
 #include "test_cavity_cloud.hpp"
+#include "test_no_slip_field.hpp"
 #include <gfdmix/solver/velocity_filter.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
@@ -12,23 +13,8 @@ using namespace gfdmix;
 
 namespace {
 
-// u = psi_y, v = -psi_x with psi = P(x) P(y), P(s) = s^2 (1 - s)^2: no-slip at every wall.
-double Pw(double s, int k)
-{
-  switch (k) {
-  case 0: return s * s * (1 - s) * (1 - s);
-  case 1: return 2 * s * (1 - s) * (1 - 2 * s);
-  case 2: return 2 - 12 * s + 12 * s * s;
-  case 3: return -12 + 24 * s;
-  default: return 24;
-  }
-}
-Point<2> NoSlip(const Point<2> &x) { return Point<2>(Pw(x[0], 0) * Pw(x[1], 1), -Pw(x[0], 1) * Pw(x[1], 0)); }
-// lap^2 u: P is a quartic, so P'''' = 24 and its fifth derivative vanishes.
-Point<2> NoSlipBiharmonic(const Point<2> &x)
-{
-  return Point<2>(24 * Pw(x[1], 1) + 2 * Pw(x[0], 2) * Pw(x[1], 3), -(24 * Pw(x[0], 1) + 2 * Pw(x[0], 3) * Pw(x[1], 2)));
-}
+using test::NoSlip;
+using test::NoSlipBiharmonic;
 
 struct FilterChange {
   double interior = 0, nearWall = 0, biharmonicError = 0;

@@ -3,6 +3,7 @@
 // cavity's initial lattice and on a jittered cloud, corners included. The linear fit misses the
 // curvature by O(h^2 u''), which is what biases the viscous term in a wall boundary layer.
 #include "test_cavity_cloud.hpp"
+#include "test_no_slip_field.hpp"
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
 #include <gtest/gtest.h>
@@ -87,22 +88,9 @@ TEST(WallMirror, LinearFitMissesTheCurvatureBySecondOrder)
 
 namespace {
 
-// A no-slip, divergence-free field: u = psi_y, v = -psi_x with psi = P(x) P(y), P(s) = s^2 (1 - s)^2.
-// Its wall-normal curvature is not zero at the walls (u_yy = -12 P(x) at y = 0).
-double Pw(double s, int k)
-{
-  switch (k) {
-  case 0: return s * s * (1 - s) * (1 - s);
-  case 1: return 2 * s * (1 - s) * (1 - 2 * s);
-  case 2: return 2 - 12 * s + 12 * s * s;
-  default: return -12 + 24 * s;
-  }
-}
-Point<2> NoSlip(const Point<2> &x) { return Point<2>(Pw(x[0], 0) * Pw(x[1], 1), -Pw(x[0], 1) * Pw(x[1], 0)); }
-Point<2> NoSlipLaplacian(const Point<2> &x)
-{
-  return Point<2>(Pw(x[0], 2) * Pw(x[1], 1) + Pw(x[0], 0) * Pw(x[1], 3), -(Pw(x[0], 3) * Pw(x[1], 0) + Pw(x[0], 1) * Pw(x[1], 2)));
-}
+using test::NoSlip;
+using test::NoSlipLaplacian;
+using test::Pw;
 
 struct NearWallErrors {
   double lapFirstRow = 0, lapInterior = 0, divFirstRow = 0;
