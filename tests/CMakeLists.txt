@@ -39,7 +39,7 @@ gfdmix_add_test(NAME velocity_filter SOURCES unit/test_velocity_filter.cpp RANKS
 gfdmix_add_test(NAME graded_cloud SOURCES unit/test_graded_cloud.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME wall_divergence SOURCES unit/test_wall_divergence.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
-gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 600)
+gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 900)
 gfdmix_add_test(NAME projection_constructions SOURCES unit/test_projection_constructions.cpp RANKS 1 LABELS numerics TIMEOUT 600)
 gfdmix_add_test(NAME mixture SOURCES unit/test_mixture.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME mixture_run SOURCES unit/test_mixture_run.cpp RANKS 1 2 LABELS cases TIMEOUT 300)

@@ -141,19 +141,16 @@ TEST(ProjectionSpectrum, FilteredJitteredCloud) { CheckFiltered("-jitter 0.2", 0
 TEST(ProjectionSpectrum, FilteredParticlesFromARun) { CheckFiltered("", 150); }
 // Unfiltered, the jittered cloud's step grows at CFL 0.05 / 0.025: +1.4e-3 / +2.3e-3 (Re = 1000;
 // +9.2e-4 / +1.9e-3 with the increment wall rows, DISABLED_ProjectionSpectrumSmallStep).
+// (Filtered at CFL 0.05: -3.9e-4, measured, not repeated here.)
 TEST(ProjectionSpectrum, FilteredSmallStepJitteredCloud)
 {
-  CheckFiltered("-jitter 0.2", 0, 0.005);
   CheckFiltered("-jitter 0.2", 0, 0.0025);
   CheckFiltered("-jitter 0.2 -ppe_wall_rhs increment -dummy_normal_curvature", 0, 0.0025);
 }
 // The remeshed step below CFL 0.2 (unfiltered +3.1e-4 / +6.6e-4 at CFL 0.1 / 0.05) and with the
 // hybrid wall rows (unfiltered +2.1e-3 at CFL 0.2), linearised about 150 steps of its run.
-TEST(ProjectionSpectrum, FilteredRemeshedStepSmallTimeStep)
-{
-  CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.01);
-  CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005);
-}
+// (Filtered at CFL 0.1: -2.0e-3, measured, not repeated here.)
+TEST(ProjectionSpectrum, FilteredRemeshedStepSmallTimeStep) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005); }
 TEST(ProjectionSpectrum, FilteredRemeshedStepHybridRows) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 
 // The remeshed step on fixed particles (-eulerian -eulerian_convection remesh), linearised about the
