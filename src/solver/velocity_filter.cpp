@@ -27,21 +27,16 @@ PetscErrorCode VelocityFilter<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo,
   // First Laplacian: of u with its own wall closure (a copy, so the step's dummies stay as they were).
   ext_.assign(u, u + static_cast<size_t>(nt) * Dim);
   PetscCall(mirror.applyWith(ps, halo, ext_.data(), uw));
-  lap_.assign(static_cast<size_t>(nt) * Dim, 0.0);
+  lap_.assign(static_cast<size_t>(nt) * Dim, 0.0); // owned entries written, the rest set below
   op.laplacian(ext_.data(), Dim, lap_.data());
-  // Second: of L u, each component extended evenly to walls and dummies.
-  scalar_.resize(nt);
-  for (int d = 0; d < Dim; ++d) {
-    for (PetscInt i = 0; i < nt; ++i) scalar_[i] = i < n && isFluid(ps.kind[i]) ? lap_[i * Dim + d] : 0.0;
-    PetscCall(halo.refreshReals(scalar_.data(), 1));
-    PetscCall(mirror.applyEven(ps, halo, st, scalar_.data()));
-    for (PetscInt i = 0; i < nt; ++i) ext_[i * Dim + d] = scalar_[i];
-  }
-  op.laplacian(ext_.data(), Dim, lap_.data());
+  // Second: of L u, extended evenly to walls and dummies.
+  PetscCall(halo.refreshReals(lap_.data(), Dim));
+  PetscCall(mirror.applyEven(ps, halo, st, lap_.data(), Dim));
+  op.laplacian(lap_.data(), Dim, ext_.data());
   for (PetscInt i = 0; i < n; ++i) {
     if (!isFluid(ps.kind[i])) continue;
     const double hi = hField ? hField[i] : h, h2 = hi * hi, c = eps_ * h2 * h2;
-    for (int d = 0; d < Dim; ++d) u[i * Dim + d] -= c * lap_[i * Dim + d];
+    for (int d = 0; d < Dim; ++d) u[i * Dim + d] -= c * ext_[i * Dim + d];
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscCall(PetscLogEventEnd(ev->filter, 0, 0, 0, 0));

@@ -159,23 +159,29 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
 // neighbours, a dummy the MLS value at its mirror point (fluid and wall particles), so the field
 // has no normal gradient at the wall. Independent of -dummy_mirror, which concerns the velocity.
 template <int Dim>
-PetscErrorCode WallMirror<Dim>::applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Stencils<Dim> &st, double *f) const
+PetscErrorCode WallMirror<Dim>::applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Stencils<Dim> &st, double *f, int nc) const
 {
   PetscFunctionBeginUser;
   const NeighborList &nl = *st.nl;
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Wall)) continue;
-    double sw = 0, swf = 0;
-    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k)
-      if (isFluid(ps.kind[nl.index[k]])) sw += st.w[k], swf += st.w[k] * f[nl.index[k]];
+    double sw = 0;
+    for (int c = 0; c < nc; ++c) f[i * nc + c] = 0;
+    for (PetscInt k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const PetscInt j = nl.index[k];
+      if (!isFluid(ps.kind[j])) continue;
+      sw += st.w[k];
+      for (int c = 0; c < nc; ++c) f[i * nc + c] += st.w[k] * f[j * nc + c];
+    }
     PetscCheck(sw > 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Wall particle gid %" PetscInt_FMT " has no fluid neighbour to take a value from", ps.gid[i]);
-    f[i] = swf / sw;
+    for (int c = 0; c < nc; ++c) f[i * nc + c] /= sw;
   }
   std::vector<double> fit;
-  PetscCall(fitAtMirrors(ps, f, &fit, nullptr, 1));
+  PetscCall(fitAtMirrors(ps, f, &fit, nullptr, nc));
   for (PetscInt i = 0; i < ps.numOwned(); ++i)
-    if (ps.kind[i] == static_cast<int>(Kind::Dummy)) f[i] = fit[static_cast<size_t>(slot_.at(ps.gid[i]))];
-  PetscCall(halo.refreshReals(f, 1));
+    if (ps.kind[i] == static_cast<int>(Kind::Dummy))
+      for (int c = 0; c < nc; ++c) f[i * nc + c] = fit[static_cast<size_t>(slot_.at(ps.gid[i])) * nc + c];
+  PetscCall(halo.refreshReals(f, nc));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

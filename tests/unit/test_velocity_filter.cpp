@@ -38,7 +38,9 @@ FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool 
   ParticleSet<2> &ps  = c.ps;
   const int       vel = ps.fieldIndex("velocity");
   const double    h   = c.scene.smoothingLength();
-  if (fitLaplacian) EXPECT_EQ(BuildStencils(ps, c.nl, h, &c.st, 1, true, nullptr), 0); // with the fit's moments
+  if (fitLaplacian) { // with the fit's moments
+    EXPECT_EQ(BuildStencils(ps, c.nl, h, &c.st, 1, true, nullptr), 0);
+  }
   c.st.laplacianFromFit = fitLaplacian;
   EXPECT_EQ(mirror.setUp(PETSC_COMM_WORLD, c.scene, ps, vel, h), 0);
   double *u = ps.data(vel);

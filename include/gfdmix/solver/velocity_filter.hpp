@@ -28,8 +28,8 @@ public:
   PetscErrorCode apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, const WallMirror<Dim> &mirror, const Stencils<Dim> &st, const double *uw, PetscReal h, const double *hField, double *u);
 
 private:
-  PetscReal           eps_ = 1e-3; // the smallest strength with a margin on every cloud measured (docs/walls.md)
-  std::vector<double> ext_, lap_, scalar_;
+  PetscReal           eps_ = 1e-3; // twice the smallest that makes P a contraction on the test's clouds; short on a jittered cloud at dx = 0.025 (docs/walls.md)
+  std::vector<double> ext_, lap_;
 };
 
 } // namespace gfdmix

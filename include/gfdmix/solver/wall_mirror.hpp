@@ -40,9 +40,10 @@ public:
   // The same with the wall velocity of every dummy taken from uw (Dim per particle, owned entries
   // read; null for zero), for fields other than the velocity itself. Collective.
   PetscErrorCode applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw) const;
-  // Even extension of a scalar field f (one value per particle) to wall and dummy particles: zero
-  // normal gradient at the walls (the solid fraction). Refreshes the ghosts. Collective.
-  PetscErrorCode applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Stencils<Dim> &st, double *f) const;
+  // Even extension of a field f (nc values per particle) to wall and dummy particles: zero normal
+  // gradient at the walls (the solid fraction, pressures, the filter's L u). Reads the fluid values
+  // of owned and ghost particles; refreshes the ghosts. Collective.
+  PetscErrorCode applyEven(ParticleSet<Dim> &ps, Halo<Dim> &halo, const Stencils<Dim> &st, double *f, int nc = 1) const;
   // Overwrites dummy entries (owned and ghost) of u with the wall velocity (0 if homogeneous).
   void wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const;
   // The mirror fit as weights: value at the mirror point of slot s = sum over entries of c u_j,
