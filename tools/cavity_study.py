@@ -123,10 +123,15 @@ def spread(r):
     return f"{ref}: {100 * lo:.1f} / {100 * mean:.1f} / {100 * hi:.1f} % ({n} snapshots, t >= {t0:.4g})"
 
 
-def write_table(rows, path, command, ranks):
+def write_table(rows, path, command, ranks, kept=()):
+    """kept: (table line, parsed row, command that made it) of rows carried over from an earlier table."""
     lines = ["# Single-phase cavity: errors against the references", "",
              f"Regenerate: `{command}` ({ranks} ranks). Machine: {platform.node()}, {os.cpu_count()} cores, "
-             f"{platform.platform()}.", "",
+             f"{platform.platform()}.", ""]
+    for old in sorted({c for _, _, c in kept}):
+        lines += [f"Rows marked (kept) are from an earlier run of this study, made by `{old}`; a run of the "
+                  "command above does not repeat them.", ""]
+    lines += [
              "Errors are max |u - u_ref| / range(u_ref) over the reference points of each centre line (RMS in "
              "brackets), from a quadratic MLS reconstruction (tools/cavity_centerlines.py).", "",
              "The last column is the larger of the two lines' max error against the main reference (Botella at "
@@ -143,6 +148,9 @@ def write_table(rows, path, command, ranks):
         lines.append(f"| {r['re']} | {r['dx']:g} | {r['options'] or '-'} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
                      f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
                      f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |")
+    lines += [line if "(kept)" in line else line.replace(f"| {r['options'] or '-'} |", f"| {r['options'] or '-'} (kept) |", 1)
+              for line, r, _ in kept]
+    rows = list(rows) + [r for _, r, _ in kept]
     lines += ["", "Observed order between successive spacings, from the larger line's max error against the main "
               "reference (final snapshot): log(e1 / e2) / log(dx1 / dx2).", "",
               "| Re | dx1 -> dx2 | e1 | e2 | order |", "|---|---|---|---|---|"]
@@ -155,14 +163,17 @@ def write_table(rows, path, command, ranks):
     path.write_text("\n".join(lines) + "\n")
 
 
-def read_table(path):
-    """The rows of a table write_table wrote, with what plot needs (Re, dx, wall time, max errors)."""
+def read_table(path, with_lines=False):
+    """The rows of a table write_table wrote, with what plot needs (Re, dx, wall time, max errors); with
+    with_lines, (line, row, command that made the row) triples."""
     rows = []
-    for line in path.read_text().splitlines():
+    text = path.read_text()
+    made_by = regex.search(r"^Regenerate: `([^`]*)`", text, regex.M)
+    for line in text.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) != 12 or not cells[0].isdigit():
             continue
-        row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5])}
+        row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5]), "options": cells[2]}
         spread_cell = regex.match(r"(\w+): ([0-9.]+) / ([0-9.]+) / ([0-9.]+) %", cells[11])
         if spread_cell:
             ref, lo, mean, hi = spread_cell.group(1), *(float(spread_cell.group(g)) / 100 for g in (2, 3, 4))
@@ -171,7 +182,8 @@ def read_table(path):
             if cells[col] != "-":
                 row[ref] = {line: (float(cells[col + k].split()[0]) / 100, float(cells[col + k].split()[2].strip("(")) / 100)
                             for k, line in enumerate("uv")}
-        rows.append(row)
+        kept_from = regex.search(r"made by `([^`]*)`", text) if "(kept)" in cells[2] else None
+        rows.append((line, row, kept_from.group(1) if kept_from else made_by.group(1)) if with_lines else row)
     return rows
 
 
@@ -235,6 +247,8 @@ def main(argv=None):
     p.add_argument("--resume", action="store_true", help="continue unfinished runs from their newest snapshot (-restart)")
     p.add_argument("--compare", nargs="*", default=[], metavar="NAME",
                    help="overlay the plots with other studies' tables (docs/cavity_study[_NAME].md; 'default' for no name)")
+    p.add_argument("--keep", action="store_true",
+                   help="keep the rows of this study's existing table for the (Re, dx) pairs this run does not have")
     p.add_argument("extra", nargs="*", help="further solver options, after --")
     args = p.parse_args(argv)
     out_root = args.out / args.name if args.name else args.out
@@ -246,8 +260,11 @@ def main(argv=None):
         rows[-1]["options"] = " ".join(opts + args.extra)
         print(rows[-1], flush=True)
     command = "tools/cavity_study.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    write_table(rows, args.docs / f"cavity_study{suffix}.md", command.strip(), args.ranks)
-    studies = [(args.name or "default", rows)]
+    table = args.docs / f"cavity_study{suffix}.md"
+    have = {(r["re"], r["dx"]) for r in rows}
+    kept = [k for k in read_table(table, with_lines=True) if (k[1]["re"], k[1]["dx"]) not in have] if args.keep and table.exists() else []
+    write_table(rows, table, command.strip(), args.ranks, kept)
+    studies = [(args.name or "default", rows + [r for _, r, _ in kept])]
     for other in args.compare:
         studies.append((other, read_table(args.docs / ("cavity_study.md" if other == "default" else f"cavity_study_{other}.md"))))
     plot(studies, args.docs / f"cavity_error_vs_dx{suffix}.png", args.docs / f"cavity_error_vs_walltime{suffix}.png")

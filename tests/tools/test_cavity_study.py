@@ -4,6 +4,8 @@
 Synthetic rows whose errors follow e = C dx^p exactly (p = 2 at Re = 1000 against Botella, p = 1 at
 Re = 100 against Ghia) are written as the study writes them; the orders in the table must be p, and
 reading the table back (as --compare does) must return the errors and wall times to the printed digits.
+A table made from part of the rows plus the rest kept from an earlier table (as --keep does) must mark
+the kept rows, name the command that made them and give the same orders.
 
 Run: /usr/bin/python3 tests/tools/test_cavity_study.py   (exit status 1 if any check fails)
 """
@@ -31,6 +33,27 @@ def synthetic_rows():
     return rows
 
 
+def check_kept_rows(rows, tmp, expect):
+    failures = []
+    fine = [r for r in rows if r["dx"] == 0.0125]
+    cavity_study.write_table(fine, tmp / "old.md", "tools/cavity_study.py --cases fine", 2)
+    kept = cavity_study.read_table(tmp / "old.md", with_lines=True)
+    cavity_study.write_table([r for r in rows if r["dx"] != 0.0125], tmp / "new.md", "tools/cavity_study.py --keep", 2, kept)
+    text = (tmp / "new.md").read_text()
+    orders = [float(line.split("|")[-2]) for line in text.splitlines() if line.startswith("| 1") and "->" in line]
+    if len(orders) != 4 or any(abs(a - b) > 0.01 for a, b in zip(orders, expect)):
+        failures.append(f"with kept rows: observed orders {orders}, expected {expect}")
+    marked = [line for line in text.splitlines() if "(kept)" in line and line.startswith("| 1")]
+    if len(marked) != len(fine):
+        failures.append(f"{len(marked)} rows marked kept, expected {len(fine)}")
+    if "made by `tools/cavity_study.py --cases fine`" not in text:
+        failures.append("the kept rows' command is not named")
+    again = cavity_study.read_table(tmp / "new.md", with_lines=True)
+    if sorted(c for _, r, c in again if r["dx"] == 0.0125) != ["tools/cavity_study.py --cases fine"] * len(fine):
+        failures.append("keeping the kept rows a second time loses the command that made them")
+    return failures
+
+
 def main():
     failures = []
     rows = synthetic_rows()
@@ -56,6 +79,7 @@ def main():
                             failures.append(f"Re {a['re']} dx {a['dx']} {ref} {line}[{k}]: {b[ref][line][k]} read, {a[ref][line][k]} written")
             if (a["re"], a["dx"]) != (b["re"], b["dx"]) or abs(a["wall"] - b["wall"]) > 0.5:
                 failures.append(f"row {a['re']}, {a['dx']}: read {b}")
+        failures += check_kept_rows(rows, Path(tmp), expect)
     for f in failures:
         print("FAIL:", f)
     print("cavity_study table checks:", "failed" if failures else "passed")
