@@ -8,6 +8,7 @@ PNG plots (error against spacing, error against wall time) into docs/.
     tools/cavity_study.py --reuse               # re-analyse finished runs without running them again
     tools/cavity_study.py --reuse --resume      # also continue unfinished runs from their newest snapshot
     tools/cavity_study.py --name hybrid -- -ppe_wall_rhs hybrid   # a variant: own runs and docs files
+    tools/cavity_study.py --name filtered --keep --cases 1000:0.05:60   # re-run one case, keep the table's other rows
 
 Each run's log is kept beside its output; the wall time is the solver's own "Run finished" line. A run
 continued with -restart (--resume, e.g. after a wall-time limit) appends to its log, and its wall time
