@@ -129,8 +129,9 @@ def write_table(rows, path, command, ranks, kept=()):
     lines = ["# Single-phase cavity: errors against the references", "",
              f"Regenerate: `{command}` ({ranks} ranks). Machine: {platform.node()}, {os.cpu_count()} cores, "
              f"{platform.platform()}.", ""]
-    for old in sorted({c for _, _, c in kept}):
-        lines += [f"Rows marked (kept) are from an earlier run of this study, made by `{old}`; a run of the "
+    origins = sorted({c for _, _, c in kept})
+    for k, old in enumerate(origins, 1):
+        lines += [f"Rows marked (kept {k}) are from an earlier run of this study, made by `{old}`; a run of the "
                   "command above does not repeat them.", ""]
     lines += [
              "Errors are max |u - u_ref| / range(u_ref) over the reference points of each centre line (RMS in "
@@ -139,6 +140,7 @@ def write_table(rows, path, command, ranks, kept=()):
              "Re = 1000, Ghia at Re = 100) over every snapshot of the last quarter of the run: min / mean / max.", "",
              "| Re | dx | options | t | steps | wall [s] | PPE it/step | Ghia u | Ghia v | Botella u | Botella v | last quarter |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    table = []  # (Re, -dx, line): rows of this run and kept ones, in one order
     for r in rows:
         def cell(ref, line):
             if ref not in r:
@@ -146,11 +148,14 @@ def write_table(rows, path, command, ranks, kept=()):
             mx, rms = r[ref][line]
             return f"{100 * mx:.2f} % ({100 * rms:.2f} %)"
         status = "" if r["finished"] else " (stopped)"
-        lines.append(f"| {r['re']} | {r['dx']:g} | {r['options'] or '-'} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
-                     f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
-                     f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |")
-    lines += [line if "(kept)" in line else line.replace(f"| {r['options'] or '-'} |", f"| {r['options'] or '-'} (kept) |", 1)
-              for line, r, _ in kept]
+        table.append((r["re"], -r["dx"], f"| {r['re']} | {r['dx']:g} | {r['options'] or '-'} | {r['t_compared']:g}{status} | {r.get('steps', '-')} | "
+                      f"{r.get('wall', float('nan')):.0f} | {r['ppe_its']:.0f} | {cell('Ghia', 'u')} | {cell('Ghia', 'v')} | "
+                      f"{cell('Botella', 'u')} | {cell('Botella', 'v')} | {spread(r)} |"))
+    for line, r, origin in kept:
+        cells = line.strip().strip("|").split("|")
+        cells[2] = f" {r['options'] or '-'} (kept {origins.index(origin) + 1}) "
+        table.append((r["re"], -r["dx"], "|" + "|".join(cells) + "|"))
+    lines += [line for *_, line in sorted(table, key=lambda e: e[:2])]
     rows = list(rows) + [r for _, r, _ in kept]
     lines += ["", "Observed order between successive spacings, from the larger line's max error against the main "
               "reference (final snapshot): log(e1 / e2) / log(dx1 / dx2).", "",
@@ -169,12 +174,15 @@ def read_table(path, with_lines=False):
     with_lines, (line, row, command that made the row) triples."""
     rows = []
     text = path.read_text()
-    made_by = regex.search(r"^Regenerate: `([^`]*)`", text, regex.M)
+    made_by = regex.search(r"^Regenerate: `([^`]*)`", text, regex.M).group(1)
+    origins = dict(regex.findall(r"^Rows marked \(kept (\d+)\) .* made by `([^`]*)`", text, regex.M))
     for line in text.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) != 12 or not cells[0].isdigit():
             continue
-        row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5]), "options": cells[2]}
+        marker = regex.search(r"\s*\(kept (\d+)\)$", cells[2])
+        options = cells[2][:marker.start()] if marker else cells[2]
+        row = {"re": int(cells[0]), "dx": float(cells[1]), "wall": float(cells[5]), "options": "" if options == "-" else options}
         spread_cell = regex.match(r"(\w+): ([0-9.]+) / ([0-9.]+) / ([0-9.]+) %", cells[11])
         if spread_cell:
             ref, lo, mean, hi = spread_cell.group(1), *(float(spread_cell.group(g)) / 100 for g in (2, 3, 4))
@@ -183,8 +191,7 @@ def read_table(path, with_lines=False):
             if cells[col] != "-":
                 row[ref] = {line: (float(cells[col + k].split()[0]) / 100, float(cells[col + k].split()[2].strip("(")) / 100)
                             for k, line in enumerate("uv")}
-        kept_from = regex.search(r"made by `([^`]*)`", text) if "(kept)" in cells[2] else None
-        rows.append((line, row, kept_from.group(1) if kept_from else made_by.group(1)) if with_lines else row)
+        rows.append((line, row, origins[marker.group(1)] if marker else made_by) if with_lines else row)
     return rows
 
 

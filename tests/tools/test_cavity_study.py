@@ -5,7 +5,8 @@ Synthetic rows whose errors follow e = C dx^p exactly (p = 2 at Re = 1000 agains
 Re = 100 against Ghia) are written as the study writes them; the orders in the table must be p, and
 reading the table back (as --compare does) must return the errors and wall times to the printed digits.
 A table made from part of the rows plus the rest kept from an earlier table (as --keep does) must mark
-the kept rows, name the command that made them and give the same orders.
+the kept rows, name the command that made each of them (also when they come from two earlier runs) and
+give the same orders.
 
 Run: /usr/bin/python3 tests/tools/test_cavity_study.py   (exit status 1 if any check fails)
 """
@@ -43,7 +44,7 @@ def check_kept_rows(rows, tmp, expect):
     orders = [float(line.split("|")[-2]) for line in text.splitlines() if line.startswith("| 1") and "->" in line]
     if len(orders) != 4 or any(abs(a - b) > 0.01 for a, b in zip(orders, expect)):
         failures.append(f"with kept rows: observed orders {orders}, expected {expect}")
-    marked = [line for line in text.splitlines() if "(kept)" in line and line.startswith("| 1")]
+    marked = [line for line in text.splitlines() if "(kept 1)" in line and line.startswith("| 1")]
     if len(marked) != len(fine):
         failures.append(f"{len(marked)} rows marked kept, expected {len(fine)}")
     if "made by `tools/cavity_study.py --cases fine`" not in text:
@@ -51,6 +52,14 @@ def check_kept_rows(rows, tmp, expect):
     again = cavity_study.read_table(tmp / "new.md", with_lines=True)
     if sorted(c for _, r, c in again if r["dx"] == 0.0125) != ["tools/cavity_study.py --cases fine"] * len(fine):
         failures.append("keeping the kept rows a second time loses the command that made them")
+    # Kept rows from two earlier runs: each must keep its own command.
+    again = [k for k in again if k[1]["dx"] != 0.05]
+    cavity_study.write_table([r for r in rows if r["dx"] == 0.05], tmp / "third.md", "tools/cavity_study.py --keep --cases coarse", 2, again)
+    made = {(r["re"], r["dx"]): c for _, r, c in cavity_study.read_table(tmp / "third.md", with_lines=True)}
+    expect_made = {(r["re"], r["dx"]): {0.0125: "tools/cavity_study.py --cases fine", 0.025: "tools/cavity_study.py --keep",
+                                        0.05: "tools/cavity_study.py --keep --cases coarse"}[r["dx"]] for r in rows}
+    if made != expect_made:
+        failures.append(f"rows kept from two earlier runs: commands {made}, expected {expect_made}")
     return failures
 
 
