@@ -1,5 +1,5 @@
 // Three projections built from the same frozen pieces of the cavity step (method notes section 2b,
-// issue point 9: the projection's spectral radius). gfdmix's projection is the paper's approximate
+// the stability requirement: the projection's spectral radius). gfdmix's projection is the paper's approximate
 // one, P = I - G A^-1 D with A the eq. 13 Laplacian: consistent on disordered clouds, but A is not
 // D G, and P has real eigenvalues slightly above 1 (+2e-3) next to the walls that do not shrink as
 // the spacing does (all measured with -projection_filter 0: the default filter after the projection

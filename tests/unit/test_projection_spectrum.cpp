@@ -120,10 +120,10 @@ TEST(ProjectionSpectrum, TwoPassesParticlesFromARun) { CheckSet("-ppe_passes 2 -
 // +3.3e-3 / +2.9e-3 without it (eps = 3e-4 leaves +1.6e-5 on the jittered cloud; at dx = 0.05,
 // eps = 1e-3: -1.0e-5 / -8.4e-6, the filter's damping of the smoothest modes shrinking with h).
 // With P a contraction the small time steps at which the step used to grow are stable as well.
-void CheckFiltered(const char *set, PetscInt steps, PetscReal dt = 0.02)
+void CheckFiltered(const char *set, PetscInt steps, PetscReal dt = 0.02, const char *eps = "1e-3")
 {
   for (const char *re : {"-re 100", "-re 1000"}) {
-    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 -projection_filter 1e-3 ") + re + " " + set;
+    const std::string opts = std::string("-scene cavity -dx 0.1 -shift_coeff 0.1 -projection_filter ") + eps + " " + re + " " + set;
     const Radii       r    = Measure(opts.c_str(), steps, dt);
     EXPECT_LE(r.P, 1 + 1e-12) << opts;
     EXPECT_LE(r.S, 1 + 1e-9) << opts;
@@ -144,6 +144,13 @@ TEST(ProjectionSpectrum, FilteredSmallStepJitteredCloud)
 // hybrid wall rows (unfiltered +2.1e-3 at CFL 0.2), linearised about 150 steps of its run.
 // (Filtered at CFL 0.1: -2.0e-3, measured, not repeated here.)
 TEST(ProjectionSpectrum, FilteredRemeshedStepSmallTimeStep) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005); }
+// The weaker filter of the fixed particles' best steady dx = 0.05 run (eps = 3e-4, CFL 0.1 and 0.05;
+// docs/cavity_results.md): the weakest measured that makes P a contraction on the lattice
+// (-4.1e-5 at dx = 0.1), and the remeshed step at those time steps a contraction with it.
+TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
+{
+  for (PetscReal dt : {0.01, 0.005}) CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, dt, "3e-4");
+}
 TEST(ProjectionSpectrum, FilteredRemeshedStepHybridRows) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 
 // The remeshed step on fixed particles (-eulerian -eulerian_convection remesh), linearised about the
