@@ -195,7 +195,8 @@ def read_table(path, with_lines=False):
     return rows
 
 
-# The verification targets (docs/cavity_results.md, "The targets"): (Re, reference, dx) -> larger line's max error [%].
+# The verification targets (docs/cavity_results.md, "Where it stands"): (Re, reference, dx) -> larger
+# line's max error [%].
 TARGETS = {(100, "Ghia", 0.05): 2.0, (1000, "Ghia", 0.05): 2.5, (1000, "Botella", 0.05): 3.0,
            (1000, "Botella", 0.025): 1.5, (1000, "Botella", 0.0125): 0.75}
 
