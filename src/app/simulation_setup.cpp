@@ -114,6 +114,7 @@ PetscErrorCode Simulation<Dim>::setUpSolvers()
   PetscCall(corner_.setUp(comm_, *scene_, mirror_, scene_->termParameters().nu));
   PetscCall(orth_.setFromOptions(comm_, scene_->spacing()));
   PetscCall(filter_.setFromOptions(comm_));
+  filter_.setWalls(scene_->fluidRegion());
   wallVel_ = ps_.fieldIndex("wall_velocity");
   if (ps_.fieldIndex("wall_layer") >= 0) ppe_.setWallLayers(ps_.fieldIndex("wall_layer"), scene_->wallLayers());
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -182,7 +183,7 @@ PetscErrorCode Simulation<Dim>::printStartUp()
   PetscCall(KSPGetPC(ppe_.ksp(), &pc));
   PetscCall(PCGetType(pc, &pt));
   PetscCall(PetscPrintf(comm_, "\nPPE solver: KSP %s, PC %s, warm start %s; output to %s\n", kt, pt, ppe_.warmStart() ? "on" : "off", opt_.outputDir));
-  if (filter_.active()) PetscCall(PetscPrintf(comm_, "Projection filter: u -= %g h^4 L(L u) after each projection\n", (double)filter_.strength()));
+  if (filter_.active()) PetscCall(PetscPrintf(comm_, "Projection filter: u -= %g h^4 L(L u) after each projection%s\n", (double)filter_.strength(), filter_.wallBand() > 0 ? "; wall-normal component only near walls" : ""));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

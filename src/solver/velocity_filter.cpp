@@ -11,8 +11,21 @@ PetscErrorCode VelocityFilter<Dim>::setFromOptions(MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "projection_", "Velocity filter after the projection", "gfdmix");
   PetscCall(GfdOptionsRangeReal("-filter", "Strength eps of the fourth-order filter u -= eps h^4 L(L u) after each projection, which makes the frozen projection a contraction (0: off, the paper's projection)", &eps_, 0, Bound::Closed, 0.01, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-filter_wall_band", "Within this many h of a wall the filter acts on the wall-normal velocity only, not on the boundary layer's tangential one (0: every component everywhere)", &band_, 0, Bound::Closed, 10, Bound::Closed, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+bool VelocityFilter<Dim>::filtered(const Point<Dim> &x, int d, double h) const
+{
+  if (band_ <= 0) return true;
+  const double w = band_ * h;
+  for (int e = 0; e < Dim; ++e) {
+    if (e == d) continue;
+    if (x[e] - walls_.lo[e] < w || walls_.hi[e] - x[e] < w) return false; // d is tangential to that wall
+  }
+  return true;
 }
 
 template <int Dim>
@@ -36,7 +49,8 @@ PetscErrorCode VelocityFilter<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo,
   for (PetscInt i = 0; i < n; ++i) {
     if (!isFluid(ps.kind[i])) continue;
     const double hi = hField ? hField[i] : h, h2 = hi * hi, c = eps_ * h2 * h2;
-    for (int d = 0; d < Dim; ++d) u[i * Dim + d] -= c * ext_[i * Dim + d];
+    for (int d = 0; d < Dim; ++d)
+      if (filtered(ps.x[i], d, hi)) u[i * Dim + d] -= c * ext_[i * Dim + d];
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscCall(PetscLogEventEnd(ev->filter, 0, 0, 0, 0));

@@ -274,3 +274,11 @@ TEST(ProjectionSpectrum, SymmetricProjectionVariantsJitteredCloud)
   CheckAdjointPair("symmetric -projection_laplacian kernel -projection_extension_odd", "-jitter 0.2", 0);
   CheckAdjointPair("orthogonal -projection_extension_odd", "-jitter 0.2", 0);
 }
+
+// -projection_filter_wall_band 1: the tangential velocity of the first fluid row left unfiltered
+// (docs/walls.md, "The filter's wall band"). With eps = 1e-3 the projection stays a contraction on
+// the lattice (rho(P) - 1 = -1.1e-5; the remeshed step at CFL 0.2 / 0.1 / 0.05: -2.5e-3 / -8.7e-4 /
+// -2.2e-4 at Re = 1000), not with eps = 3e-4 (+3.7e-6), and not on the jittered cloud (+8.1e-5;
+// +2.2e-3 with a band of 2 h): next to a disordered wall the tangential velocities carry growing
+// modes too. Asserted for the fixed lattice at the smallest of those time steps.
+TEST(ProjectionSpectrum, FilterWallBandRemeshedStepSmallTimeStep) { CheckFiltered("-projection_filter_wall_band 1 -eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005); }

@@ -23,7 +23,8 @@ struct FilterChange {
 // Largest |change| / eps of one filter application to NoSlip (walls at rest): in the central
 // quarter (and there its distance from h^4 lap^2 u, relative to h^4), and within 2 h of a wall.
 // mirrorOptions: the wall mirror's; fitLaplacian: L from the quadratic fit (-viscous_laplacian fit).
-FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool fitLaplacian = false)
+// changes: if given, every owned particle's change (2 per particle, 0 on non-fluid ones).
+FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool fitLaplacian = false, std::vector<double> *changes = nullptr, std::vector<Point<2>> *where = nullptr)
 {
   char options[256];
   PetscSNPrintf(options, sizeof(options), "-dx %g -projection_filter %g %s", dx, eps, mirrorOptions);
@@ -63,6 +64,11 @@ FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool 
     }
     if (wall < 2 * h) e[1] = std::max(e[1], du.norm() / eps);
   }
+  if (changes) {
+    changes->assign(2 * ps.numOwned(), 0.0);
+    for (PetscInt k = 0; k < 2 * ps.numOwned(); ++k) (*changes)[k] = u[k] - before[k];
+    where->assign(ps.x.begin(), ps.x.begin() + ps.numOwned());
+  }
   MPI_Allreduce(MPI_IN_PLACE, e, 3, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   PetscPrintf(PETSC_COMM_WORLD, "[dx %.4f%s%s] filter change / eps: interior %.3e (h^4 lap^2 u off by %.3e h^4), within 2h of a wall %.3e\n", dx, mirrorOptions, fitLaplacian ? " fit Laplacian" : "", e[0], e[2], e[1]);
   return {e[0], e[1], e[2]};
@@ -95,4 +101,38 @@ TEST(VelocityFilter, IsLinearInItsStrength)
   const FilterChange a = Change(0.05, 1e-3), b = Change(0.05, 4e-3);
   EXPECT_NEAR(a.interior, b.interior, 1e-9 * a.interior + 1e-14);
   EXPECT_NEAR(a.nearWall, b.nearWall, 1e-9 * a.nearWall + 1e-14);
+}
+
+// -projection_filter_wall_band 1: within h of a wall (the first fluid row) the tangential velocity,
+// which carries the boundary layer, is left alone, and next to two walls both components are; the
+// wall-normal velocity and everything farther in get the full filter's change (compared with it).
+TEST(VelocityFilter, WallBandFiltersOnlyTheWallNormalVelocityNextToWalls)
+{
+  std::vector<double>   full, band;
+  std::vector<Point<2>> x, xb;
+  Change(0.05, 1e-3, "", false, &full, &x);
+  Change(0.05, 1e-3, "-projection_filter_wall_band 1", false, &band, &xb);
+  ASSERT_EQ(full.size(), band.size());
+  const double h = 0.05;
+  PetscInt     kept = 0, zeroed = 0;
+  double       scale = 0;
+  for (double c : full) scale = std::max(scale, std::abs(c));
+  for (size_t i = 0; i < x.size(); ++i) {
+    ASSERT_EQ((x[i] - xb[i]).norm(), 0.0);
+    const bool nearX = std::min(x[i][0], 1 - x[i][0]) < h, nearY = std::min(x[i][1], 1 - x[i][1]) < h;
+    for (int d = 0; d < 2; ++d) {
+      const bool tangential = d == 0 ? nearY : nearX; // u is tangential to the walls y = 0, 1
+      if (tangential) {
+        EXPECT_EQ(band[2 * i + d], 0.0) << "x = " << x[i].transpose() << ", component " << d;
+        zeroed += full[2 * i + d] != 0;
+      } else {
+        EXPECT_NEAR(band[2 * i + d], full[2 * i + d], 1e-14 * scale);
+        kept += full[2 * i + d] != 0;
+      }
+    }
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &kept, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &zeroed, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_EQ(zeroed, 80) << "u in the two rows next to y = 0, 1 and v in the two columns next to x = 0, 1, 20 each";
+  EXPECT_EQ(kept, 2 * 400 - 80);
 }

@@ -10,6 +10,10 @@
 // is second order per step (VelocityFilter tests). L u is extended to walls and dummies evenly (zero
 // normal derivative), since it is not prescribed there. On by default (eps = 1e-3);
 // -projection_filter 0 gives the paper's projection.
+// -projection_filter_wall_band W: within W h of a wall only the wall-normal velocity is filtered.
+// The growing wall modes are wall-normal velocities, while the tangential velocity there carries
+// the boundary layer, on which the filter's second-order wall error acts. Measured, it is not more
+// accurate and is a contraction only on the lattice (docs/walls.md, "The filter's wall band").
 #pragma once
 #include <gfdmix/gfd/operators.hpp>
 #include <gfdmix/solver/wall_mirror.hpp>
@@ -20,14 +24,22 @@ template <int Dim>
 class VelocityFilter {
 public:
   PetscErrorCode setFromOptions(MPI_Comm comm);
+  // The walls the band is measured from: the faces of the fluid region.
+  void           setWalls(const Box<Dim> &fluid) { walls_ = fluid; }
   bool           active() const { return eps_ > 0; }
   PetscReal      strength() const { return eps_; }
+  PetscReal      wallBand() const { return band_; }
   // u (owned and ghost entries, Dim per particle) filtered on owned fluid particles, then its ghosts
   // refreshed. h: the smoothing length, or hField[i] per particle on a graded cloud (null: h).
   // uw: the wall velocity the dummies mirror about (Dim per particle; null: walls at rest). Collective.
   PetscErrorCode apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, const WallMirror<Dim> &mirror, const Stencils<Dim> &st, const double *uw, PetscReal h, const double *hField, double *u);
 
 private:
+  // Whether component d of particle x is filtered: not if d is tangential to a wall within band_ h.
+  bool filtered(const Point<Dim> &x, int d, double h) const;
+
+  Box<Dim>            walls_;
+  PetscReal           band_ = 0;
   PetscReal           eps_ = 1e-3; // twice the smallest that makes P a contraction on the test's clouds; short on a jittered cloud at dx = 0.025 (docs/walls.md)
   std::vector<double> ext_, lap_;
 };
