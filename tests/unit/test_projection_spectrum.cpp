@@ -151,6 +151,26 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
 {
   for (PetscReal dt : {0.01, 0.005}) CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, dt, "3e-4");
 }
+// The same weak filter in the fixed particles' configuration measured at three spacings
+// (docs/cavity_results.md, "One contractive fixed-particle configuration at three spacings"): the
+// remeshed step with the corner subtraction (radius 0.2, taper 0.45) at CFL 0.2, the case's time
+// step, on that configuration's coarsest spacing, dx = 0.05 (the later -dx wins; 800 dofs): rho(P) - 1 =
+// -3.4e-6, rho(S) - 1 = -2.0e-3 at Re = 1000. At dx = 0.1, where the subtraction's radius is two
+// spacings, this step grows (+4.5e-3 at Re = 1000; +2.4e-3 at CFL 0.1; +1.0e-2 unfiltered) and
+// needs eps = 1e-3 (-2.0e-3), so the test is not run there.
+TEST(ProjectionSpectrum, WeakFilterSubtractedRemeshedStep)
+{
+  CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -singular_subtraction -singular_radius 0.2 -singular_taper 0.45 -dx 0.05", 150, 0.01, "3e-4");
+}
+// The same at dx = 0.025, Re = 1000 (3200 dofs; about 20 min alone, so run by hand with
+// --gtest_also_run_disabled_tests): rho(P) - 1 = -2.3e-7, rho(S) - 1 = -7.9e-4.
+TEST(DISABLED_ProjectionSpectrumFine, WeakFilterSubtractedRemeshedStep)
+{
+  const Radii r = Measure("-scene cavity -dx 0.025 -re 1000 -projection_filter 3e-4 -eulerian -eulerian_convection remesh -remesh_limit 0 "
+                          "-singular_subtraction -singular_radius 0.2 -singular_taper 0.45 -ppe_pc_type gamg", 150, 0.005);
+  EXPECT_LE(r.P, 1 + 1e-12);
+  EXPECT_LE(r.S, 1 + 1e-9);
+}
 TEST(ProjectionSpectrum, FilteredRemeshedStepHybridRows) { CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_wall_rhs hybrid -dummy_normal_curvature", 150); }
 
 // The remeshed step on fixed particles (-eulerian -eulerian_convection remesh), linearised about the
