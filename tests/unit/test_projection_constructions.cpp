@@ -1,9 +1,10 @@
 // Three projections built from the same frozen pieces of the cavity step (method notes section 2b,
 // the stability requirement: the projection's spectral radius). gfdmix's projection is the paper's
 // approximate one, P = I - G A^-1 D with A the eq. 13 Laplacian: consistent on disordered clouds,
-// but A is not D G, and P has real eigenvalues slightly above 1 (+2e-3) next to the walls that do not shrink as
-// the spacing does (all measured with -projection_filter 0: the default filter after the projection
-// removes that growth, test_projection_spectrum.cpp). The alternatives measured here have rho(P) = 1 by construction:
+// but A is not D G, and P has real eigenvalues slightly above 1 (+2e-3) next to the walls that do
+// not shrink as the spacing does (all measured with -projection_filter 0: the default filter after
+// the projection removes that growth, test_projection_spectrum.cpp). The alternatives measured here
+// have rho(P) = 1 by construction:
 //  - orthogonal: P = I - G (G^T G)^+ G^T, the pressure extended evenly to walls and dummies. Its
 //    step P (I + dt T) is stable at every time step, but its divergence, -G^T, is consistent only
 //    on a lattice: on a cloud jittered by 0.2 dx it changes a smooth solenoidal field by 50-60 %,

@@ -162,7 +162,7 @@ TEST(ProjectionSpectrum, WeakFilterSubtractedRemeshedStep)
 {
   CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0 -singular_subtraction -singular_radius 0.2 -singular_taper 0.45 -dx 0.05", 150, 0.01, "3e-4");
 }
-// The same at dx = 0.025, Re = 1000 (3200 dofs; about 20 min alone, so run by hand with
+// The same at dx = 0.025, Re = 1000 (3200 dofs; 29 min on a core shared with a run, so by hand with
 // --gtest_also_run_disabled_tests): rho(P) - 1 = -2.3e-7, rho(S) - 1 = -7.9e-4.
 TEST(DISABLED_ProjectionSpectrumFine, WeakFilterSubtractedRemeshedStep)
 {

@@ -23,7 +23,8 @@ struct FilterChange {
 // Largest |change| / eps of one filter application to NoSlip (walls at rest): in the central
 // quarter (and there its distance from h^4 lap^2 u, relative to h^4), and within 2 h of a wall.
 // mirrorOptions: the wall mirror's; fitLaplacian: L from the quadratic fit (-viscous_laplacian fit).
-// changes: if given, every owned particle's change (2 per particle, 0 on non-fluid ones).
+// changes, where: if given, every owned particle's change (2 per particle, 0 on non-fluid ones) and
+// position.
 FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool fitLaplacian = false, std::vector<double> *changes = nullptr, std::vector<Point<2>> *where = nullptr)
 {
   char options[256];
@@ -67,7 +68,7 @@ FilterChange Change(double dx, double eps, const char *mirrorOptions = "", bool 
   if (changes) {
     changes->assign(2 * ps.numOwned(), 0.0);
     for (PetscInt k = 0; k < 2 * ps.numOwned(); ++k) (*changes)[k] = u[k] - before[k];
-    where->assign(ps.x.begin(), ps.x.begin() + ps.numOwned());
+    if (where) where->assign(ps.x.begin(), ps.x.begin() + ps.numOwned());
   }
   MPI_Allreduce(MPI_IN_PLACE, e, 3, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
   PetscPrintf(PETSC_COMM_WORLD, "[dx %.4f%s%s] filter change / eps: interior %.3e (h^4 lap^2 u off by %.3e h^4), within 2h of a wall %.3e\n", dx, mirrorOptions, fitLaplacian ? " fit Laplacian" : "", e[0], e[2], e[1]);
