@@ -12,6 +12,8 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof)
 {
   PetscFunctionBeginUser;
+  PetscCheck(!mirror_.balanceFromPressure(), comm_, PETSC_ERR_SUP,
+             "-dummy_tangential_curvature_source pressure makes the dummies depend on the last pressure, which the frozen step's state (the velocity) does not hold; use -dummy_tangential_curvature_source fit");
   xBuilt_.clear(); // force a rebuild so the lists match the current positions
   PetscCall(updateNeighbours());
   PetscCall(buildStencils());

@@ -112,6 +112,7 @@ PetscErrorCode Simulation<Dim>::setUpSolvers()
   PetscCall(exact_.setFromOptions(comm_));
   PetscCall(corner_.setFromOptions(comm_));
   PetscCall(corner_.setUp(comm_, *scene_, mirror_, scene_->termParameters().nu));
+  mirror_.setMomentumBalance(p_, scene_->termParameters().nu);
   PetscCall(orth_.setFromOptions(comm_, scene_->spacing()));
   PetscCall(filter_.setFromOptions(comm_));
   filter_.setWalls(scene_->fluidRegion());
@@ -142,6 +143,7 @@ PetscErrorCode Simulation<Dim>::checkOptionCombinations()
              "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
   PetscCheck(!(weightTerm_ && corner_.active()), comm_, PETSC_ERR_SUP, "-singular_subtraction is single-phase only (the subtracted Stokes flow has one viscosity)");
+  PetscCheck(!(weightTerm_ && mirror_.balanceFromPressure()), comm_, PETSC_ERR_SUP, "-dummy_tangential_curvature_source pressure is single-phase only (the wall's balance nu u_t,nn = dp/dt has one viscosity); use -dummy_tangential_curvature_source fit");
   PetscCheck(!exact_.active() || wallVel_ >= 0, comm_, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
   PetscCheck(opt_.wallRhs != 2 || wallVel_ >= 0, comm_, PETSC_ERR_SUP, "-ppe_wall_rhs hybrid needs the wall velocities of the mirror (-dummy_mirror 1)");
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -22,7 +22,17 @@ PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
   quadratic_ = fit == 1;
   PetscCall(PetscOptionsBool("-dummy_normal_curvature", "Add to the odd mirror of the wall-normal velocity behind flat walls its curvature d2u_n/dn2 = -d/dt(du_t/dn) from the quadratic fit at the mirror point (implies -dummy_mirror_fit quadratic)", "gfdmix", curvature_, &curvature_, nullptr));
   PetscCall(PetscOptionsBool("-dummy_tangential_curvature", "Add to the odd mirror of the tangential velocity behind flat walls its wall-normal curvature d2u_t/dn2 from the quadratic fit at the mirror point, so the extension is exact for quadratic boundary layers (implies -dummy_mirror_fit quadratic)", "gfdmix", tangential_, &tangential_, nullptr));
-  quadratic_ = quadratic_ || curvature_ || tangential_;
+  const char *sources[] = {"fit", "pressure"};
+  PetscInt    source    = fromPressure_ ? 1 : 0;
+  PetscCall(PetscOptionsEList("-dummy_tangential_curvature_source", "Where -dummy_tangential_curvature takes d2u_t/dn2: the quadratic fit at the mirror point, or the momentum balance at a no-slip wall, nu d2u_t/dn2 = dp/dt, from the last pressure (implies -dummy_tangential_curvature)", "gfdmix", sources, 2, sources[source], &source, nullptr));
+  fromPressure_ = source == 1;
+  tangential_   = static_cast<PetscBool>(tangential_ || fromPressure_);
+  PetscCall(PetscOptionsReal("-dummy_tangential_curvature_corner", "With the pressure source: no curvature within R of a corner of the fluid region, full beyond 2R (the corner pressure is singular)", "gfdmix", cornerRadius_, &cornerRadius_, nullptr));
+  PetscCall(PetscOptionsBool("-dummy_tangential_curvature_corner_fit", "With the pressure source: near the corners blend to the fit's curvature instead of none", "gfdmix", cornerFit_, &cornerFit_, nullptr));
+  PetscCall(PetscOptionsReal("-dummy_tangential_curvature_clip", "With the pressure source: the added a^2 u_t,nn is at most K times |u(x_mirror) - u_w| (0: no bound)", "gfdmix", clip_, &clip_, nullptr));
+  PetscCheck(clip_ >= 0 && clip_ <= 100, comm, PETSC_ERR_ARG_OUTOFRANGE, "-dummy_tangential_curvature_clip %g: accepted 0 (no bound) to 100", (double)clip_);
+  PetscCheck(cornerRadius_ >= 0 && cornerRadius_ <= 0.5, comm, PETSC_ERR_ARG_OUTOFRANGE, "-dummy_tangential_curvature_corner %g: accepted 0 to 0.5 (a fraction of the region's size)", (double)cornerRadius_);
+  quadratic_    = quadratic_ || curvature_ || tangential_;
   PetscCall(PetscOptionsBool("-dummy_mirror_ppe", "The PPE divergence sees the mirrored dummy velocities (else the wall velocity)", "gfdmix", ppe_, &ppe_, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -41,8 +51,9 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, ParticleSet<Dim> &ps, int vel, PetscReal h, const double *hField)
 {
   PetscFunctionBeginUser;
-  comm_ = comm;
-  h_    = h;
+  comm_   = comm;
+  h_      = h;
+  region_ = scene.fluidRegion();
   std::vector<double> mine; // gid, smoothing length, mirror point
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     for (int d = 0; d < Dim; ++d) ps.data(wallVel_)[i * Dim + d] = isFluid(ps.kind[i]) ? 0.0 : ps.data(vel)[i * Dim + d];
@@ -124,7 +135,9 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const
 {
   PetscFunctionBeginUser;
-  PetscCall(applyWith(ps, halo, u, homogeneous ? nullptr : ps.data(wallVel_)));
+  const bool balance = tangential_ && fromPressure_ && !homogeneous;
+  PetscCheck(!balance || pressure_ >= 0, comm_, PETSC_ERR_ORDER, "-dummy_tangential_curvature_source pressure needs the pressure field (setMomentumBalance)");
+  PetscCall(extend(ps, halo, u, homogeneous ? nullptr : ps.data(wallVel_), balance ? ps.data(pressure_) : nullptr));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -132,13 +145,24 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw) const
 {
   PetscFunctionBeginUser;
+  PetscCall(extend(ps, halo, u, uw, nullptr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw, const double *p) const
+{
+  PetscFunctionBeginUser;
   if (!mirror_) {
     SetDummies(ps, u, uw);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   std::vector<double> fit, curv;
-  const bool          curved = curvature_ || tangential_;
+  // With the pressure source, only the velocity itself (p given) gets the tangential curvature.
+  const bool tangential = tangential_ && (!fromPressure_ || p);
+  const bool curved     = curvature_ || tangential;
   PetscCall(fitAtMirrors(ps, u, &fit, curved ? &curv : nullptr));
+  if (p) PetscCall(balanceCurvature(ps, p, &curv));
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const PetscInt s = slot_.at(ps.gid[i]);
@@ -148,8 +172,17 @@ PetscErrorCode WallMirror<Dim>::applyWith(ParticleSet<Dim> &ps, Halo<Dim> &halo,
     if (n < 0) continue;
     // u(w + a n) + u(w - a n) = 2 u(w) + a^2 d2u/dn2, with 2a the dummy-mirror gap
     const double a2 = 0.25 * (ps.x[i] - xm_[s]).squaredNorm();
-    for (int d = 0; d < Dim; ++d)
-      if (d == n ? curvature_ : tangential_) u[i * Dim + d] += a2 * curv[static_cast<size_t>(s) * Dim + d];
+    for (int d = 0; d < Dim; ++d) {
+      if (!(d == n ? static_cast<bool>(curvature_) : tangential)) continue;
+      double add = a2 * curv[static_cast<size_t>(s) * Dim + d];
+      if (p && d != n && clip_ > 0) {
+        // a layer thinner than the dummy's depth is no quadratic there: bound the added curvature
+        // by the velocity difference the plain mirror carries across the wall
+        const double lim = clip_ * std::abs(f[d] - (uw ? uw[i * Dim + d] : 0.0));
+        add              = std::clamp(add, -lim, lim);
+      }
+      u[i * Dim + d] += add;
+    }
   }
   PetscCall(halo.refreshReals(u, Dim));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -217,7 +250,7 @@ void WallMirror<Dim>::forEachMirrorPoint(const Point<Dim> &x, F &&f) const
 }
 
 template <int Dim>
-PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv, int nc) const
+PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv, int nc, std::vector<double> *grad) const
 {
   PetscFunctionBeginUser;
   // MLS around x_m with the basis p = (1, s, [s_a s_b]), s = (x_j - x_m)/h: moments M = sum w p p^T
@@ -241,6 +274,7 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, acc.data(), static_cast<int>(acc.size()), MPI_DOUBLE, MPI_SUM, comm_));
   fit->assign(static_cast<size_t>(nd) * nc, 0.0);
   if (curv) curv->assign(static_cast<size_t>(nd) * Dim, 0.0);
+  if (grad) grad->assign(static_cast<size_t>(nd) * Dim, 0.0);
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const auto it = slot_.find(ps.gid[i]);
@@ -253,6 +287,8 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
                "Singular mirror fit for dummy gid %" PetscInt_FMT ": too few fluid or wall particles within 3h of its mirror point", ps.gid[i]);
     const Eigen::MatrixXd coef = M.ldlt().solve(B);
     for (int d = 0; d < nc; ++d) (*fit)[static_cast<size_t>(it->second) * nc + d] = coef(0, d);
+    if (grad)
+      for (int t = 0; t < Dim; ++t) (*grad)[static_cast<size_t>(it->second) * Dim + t] = coef(1 + t, 0) / hm_[it->second];
     if (!curv) continue;
     // Behind a flat wall (the gap to the mirror point along one axis n), per component: for u_n,
     // d2u_n/dn2 = -sum_t d2u_t/(dt dn) by div u = 0 differentiated along n (the fit's coefficient of
@@ -265,6 +301,39 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
       if (t != n) {
         k[n] -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t) / h2;
         k[t] = 2 * coef(1 + QuadraticDiagonal<Dim>(n), t) / h2;
+      }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// At a fixed or uniformly sliding no-slip wall u_t,tt = 0 and the wall's own acceleration and
+// convection vanish, so the tangential momentum balance reads nu u_t,nn = dp/dt there. The pressure
+// gradient at the mirror point (quadratic fit of p over fluid and wall particles) stands for the
+// wall's: they differ by a d2p/(dt dn), O(h), so the dummy's added a^2 u_t,nn is off by O(h^3).
+// Replaces the tangential entries of curv, tapered to none (or to the fit's, _corner_fit) at corners.
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::balanceCurvature(const ParticleSet<Dim> &ps, const double *p, std::vector<double> *curv) const
+{
+  PetscFunctionBeginUser;
+  std::vector<double> value, grad;
+  PetscCall(fitAtMirrors(ps, p, &value, nullptr, 1, &grad));
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
+    const PetscInt s = slot_.at(ps.gid[i]);
+    const int      n = FlatWallAxis(ps.x[i], xm_[s], hm_[s]);
+    if (n < 0) continue;
+    // distance of the mirror point from the nearest corner of the region, in units of its size
+    double r2 = 0;
+    for (int d = 0; d < Dim; ++d) {
+      const double e = std::min(xm_[s][d] - region_.lo[d], region_.hi[d] - xm_[s][d]) / (region_.hi[d] - region_.lo[d]);
+      if (d != n) r2 += e * e;
+    }
+    const double z = cornerRadius_ > 0 ? std::clamp(std::sqrt(r2) / cornerRadius_ - 1, 0.0, 1.0) : 1.0;
+    const double taper = z * z * (3 - 2 * z);
+    for (int t = 0; t < Dim; ++t)
+      if (t != n) {
+        double &k = (*curv)[static_cast<size_t>(s) * Dim + t];
+        k         = taper * grad[static_cast<size_t>(s) * Dim + t] / nu_ + (cornerFit_ ? (1 - taper) * k : 0.0);
       }
   }
   PetscFunctionReturn(PETSC_SUCCESS);

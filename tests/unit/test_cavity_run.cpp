@@ -67,6 +67,11 @@ TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributed
 // Both curvatures in the mirror and the fit's viscous Laplacian; and the remeshed step's
 // departure-point fit.
 TEST(CavityRun, DistributedEqualsSerialWithCurvedMirror) { CheckDistributedEqualsSerial("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit"); }
+// The tangential curvature from the wall's momentum balance: a second mirror fit, of the pressure.
+TEST(CavityRun, DistributedEqualsSerialWithPressureBalanceCurvature)
+{
+  CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -dummy_tangential_curvature -dummy_tangential_curvature_source pressure");
+}
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAboutTheDeparturePoint) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -remesh_centre departure -remesh_degree 4"); }
 // The default filter after the projection mirrors and extends L u across ranks (DistributedEqualsSerial);
 // without it, the paper's projection; with the subtraction it acts on the smooth part.

@@ -98,7 +98,9 @@ struct NearWallErrors {
 
 // The viscous Laplacian (eq. 13) and the fit divergence of NoSlip with homogeneous mirrored dummies:
 // largest error in the first fluid row above the bottom wall (0.25 < x < 0.75) and in the interior.
-NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", bool fitLaplacian = false)
+// balance: the dummies see the wall's momentum balance through a pressure with nu dp/dx = nu u_yy
+// on the bottom wall, p = -12 nu (x^3/3 - x^4/2 + x^5/5)(1 - 2y), walls at rest.
+NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", bool fitLaplacian = false, bool balance = false)
 {
   char options[256];
   PetscSNPrintf(options, sizeof(options), "-dx %g %s", dx, mirrorOptions);
@@ -115,7 +117,17 @@ NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", b
     for (int d = 0; d < 2; ++d) ps.data(vel)[2 * i + d] = f[d];
   }
   EXPECT_EQ(c.halo.refreshReals(ps.data(vel), 2), 0);
-  EXPECT_EQ(mirror.apply(ps, c.halo, ps.data(vel), true), 0);
+  if (balance) {
+    const double nu = 1e-3;
+    const int    p = ps.fieldIndex("pressure"), uw = ps.fieldIndex("wall_velocity");
+    for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+      const double x = ps.x[i][0], y = ps.x[i][1];
+      ps.data(p)[i] = -12 * nu * (x * x * x / 3 - x * x * x * x / 2 + x * x * x * x * x / 5) * (1 - 2 * y);
+      for (int d = 0; d < 2; ++d) ps.data(uw)[2 * i + d] = 0;
+    }
+    mirror.setMomentumBalance(p, nu);
+  }
+  EXPECT_EQ(mirror.apply(ps, c.halo, ps.data(vel), !balance), 0);
   GfdOperators<2>     op(ps, c.st);
   std::vector<double> lap(2 * ps.numOwned()), div(ps.numOwned());
   op.laplacian(ps.data(vel), 2, lap.data());
@@ -129,8 +141,8 @@ NearWallErrors NoSlipOperatorErrors(double dx, const char *mirrorOptions = "", b
     if (std::abs(x[0] - 0.5) < 0.2 && std::abs(x[1] - 0.5) < 0.2) e[1] = std::max(e[1], el);
   }
   MPI_Allreduce(MPI_IN_PLACE, e, 3, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
-  PetscPrintf(PETSC_COMM_WORLD, "[%s%s] dx %.4f: viscous Laplacian error first row %.3e, interior %.3e; divergence first row %.3e\n", mirrorOptions,
-              fitLaplacian ? " fit Laplacian" : "", dx, e[0], e[1], e[2]);
+  PetscPrintf(PETSC_COMM_WORLD, "[%s%s%s] dx %.4f: viscous Laplacian error first row %.3e, interior %.3e; divergence first row %.3e\n", mirrorOptions,
+              fitLaplacian ? " fit Laplacian" : "", balance ? " balance" : "", dx, e[0], e[1], e[2]);
   return {e[0], e[1], e[2]};
 }
 
@@ -155,4 +167,20 @@ TEST(WallMirror, NoSlipOperatorsNearTheWall)
   EXPECT_GT(std::log2(e.lapFirstRow / f.lapFirstRow), 0.9);
   EXPECT_LT(f.lapFirstRow, 0.1 * c.lapFirstRow);
   EXPECT_GT(std::log2(e.divFirstRow / f.divFirstRow), 1.8) << "the normal curvature makes the divergence second order";
+}
+
+// The tangential curvature from the wall's momentum balance (nu u_t,nn = dp/dt, the pressure's
+// gradient read at the mirror point) instead of the fit: with the normal curvature and the fit's
+// Laplacian the first row converges at first order as with the fit's curvature (and 3 % below it
+// here, where the fit resolves the layer; the balance does not need it to).
+TEST(WallMirror, PressureBalanceCurvatureNearTheWall)
+{
+  const char *fitted   = "-dummy_tangential_curvature -dummy_normal_curvature";
+  const char *balanced = "-dummy_tangential_curvature -dummy_tangential_curvature_source pressure -dummy_tangential_curvature_corner 0 -dummy_normal_curvature";
+  const NearWallErrors a = NoSlipOperatorErrors(0.05, balanced, true, true), b = NoSlipOperatorErrors(0.025, balanced, true, true),
+                       c = NoSlipOperatorErrors(0.0125, balanced, true, true), f = NoSlipOperatorErrors(0.0125, fitted, true);
+  EXPECT_GT(std::log2(a.lapFirstRow / b.lapFirstRow), 0.9);
+  EXPECT_GT(std::log2(b.lapFirstRow / c.lapFirstRow), 0.9);
+  EXPECT_LT(c.lapFirstRow, f.lapFirstRow);
+  EXPECT_GT(std::log2(b.divFirstRow / c.divFirstRow), 1.8);
 }

@@ -10,7 +10,9 @@
 // (second order, tests/unit/test_wall_divergence.cpp; a diagnostic, docs/walls.md).
 // It drops the tangential velocity's wall-normal curvature as well (u_t,nn = dp/dt / nu at a wall),
 // so the first fluid row's viscous Laplacian misses a fixed share of it at every spacing;
-// -dummy_tangential_curvature adds it back the same way (tests/unit/test_wall_mirror.cpp).
+// -dummy_tangential_curvature adds it back the same way (tests/unit/test_wall_mirror.cpp), or with
+// -dummy_tangential_curvature_source pressure from the wall's momentum balance, nu u_t,nn = dp/dt,
+// which does not need the boundary layer to be resolved by the fit.
 //
 // Parallel: x_m can lie farther from d than the halo reaches (4 dx for the outer layer, 5.7 dx at a
 // corner), so every rank adds its owned particles' contributions to the MLS moments of all mirror
@@ -57,6 +59,10 @@ public:
   PetscErrorCode slotRows(const ParticleSet<Dim> &ps, const std::vector<PetscInt> &rowIndex, std::vector<PetscInt> *rows) const;
   // The mirror point of dummy gid (every rank holds all of them).
   Point<Dim> mirrorPoint(PetscInt gid) const { return xm_[slot_.at(gid)]; }
+  // The pressure field and kinematic viscosity for -dummy_tangential_curvature_source pressure
+  // (single phase); only apply() on the velocity with its wall values uses them.
+  void setMomentumBalance(int pressureField, PetscReal nu) { pressure_ = pressureField, nu_ = nu; }
+  bool balanceFromPressure() const { return tangential_ && fromPressure_; }
   bool mirrored() const { return mirror_; }
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
@@ -64,7 +70,12 @@ private:
   // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
   // curv (optional): Dim per slot behind flat walls, from the quadratic fit: d2u_n/dn2 for the
   // normal component (by continuity), d2u_t/dn2 for the tangential ones (0 at corners).
-  PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr, int nc = Dim) const;
+  // grad (optional, Dim per slot): the fit's gradient at the mirror point (used with nc = 1).
+  PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr, int nc = Dim, std::vector<double> *grad = nullptr) const;
+  // The tangential entries of curv from the wall's momentum balance with the pressure p.
+  PetscErrorCode balanceCurvature(const ParticleSet<Dim> &ps, const double *p, std::vector<double> *curv) const;
+  // The odd extension of u about uw (null: zero); p non-null: tangential curvature from the balance.
+  PetscErrorCode extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw, const double *p) const;
   template <class F>
   void forEachMirrorPoint(const Point<Dim> &x, F &&f) const;
 
@@ -73,6 +84,13 @@ private:
   bool                                   quadratic_ = false; // quadratic MLS at the mirror point
   PetscBool                              curvature_ = PETSC_FALSE; // -dummy_normal_curvature
   PetscBool                              tangential_ = PETSC_FALSE; // -dummy_tangential_curvature
+  bool                                   fromPressure_ = false; // ... _source pressure
+  PetscReal                              cornerRadius_ = 0.1;   // ... _corner
+  PetscReal                              clip_ = 1;             // ... _clip
+  PetscBool                              cornerFit_ = PETSC_FALSE; // ... _corner_fit
+  Box<Dim>                               region_;
+  int                                    pressure_ = -1;
+  PetscReal                              nu_ = 0;
   int                                    wallVel_ = -1;
   PetscReal                              h_ = 0;
   std::vector<Point<Dim>>                xm_;   // mirror points of all dummies, by slot
