@@ -166,6 +166,31 @@ def load_references(re):
     return refs
 
 
+def centre_line_extrema(dense):
+    """The vortex's strength read off the dense centre lines: u_min on x = 0.5, v_max and v_min on
+    y = 0.5, and psi(0.5, y) = int_0^y u dy' (psi = 0 on the walls). At Re = 1000 the vortex centre
+    lies 0.03 off the line, so the line's minimum sits above the centre's psi, by about 0.4 % for a
+    round vortex of Botella's centre vorticity. psi(0.5, 1) is the net flux through the line, zero
+    for a solenoidal field (up to the reconstruction's error)."""
+    y, u = np.asarray(dense["u"]["coordinate"]), np.asarray(dense["u"]["sampled"])
+    v = np.asarray(dense["v"]["sampled"])
+    psi = np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(y))])
+    return {"u_min": float(u.min()), "v_max": float(v.max()), "v_min": float(v.min()),
+            "psi_min_on_x_0.5": float(psi.min()), "psi_at_lid": float(psi[-1])}
+
+
+def extrema_line(record):
+    """One printed line: the extrema and their relative difference from Botella's table (Re = 1000)."""
+    got, ref = record["extrema"], record.get("extrema_reference")
+    if not ref:
+        return (f"extrema: u_min {got['u_min']:.4f}, v_max {got['v_max']:.4f}, v_min {got['v_min']:.4f}, "
+                f"min psi on x = 0.5 {got['psi_min_on_x_0.5']:.5f}, net flux {got['psi_at_lid']:.1e}")
+    pairs = (("u_min", "u_min"), ("v_max", "v_max"), ("v_min", "v_min"), ("psi_min_on_x_0.5", "psi_vortex"))
+    parts = [f"{mine} {got[mine]:.4f} ({100 * (got[mine] / ref[theirs] - 1):+.2f} %)" for mine, theirs in pairs]
+    return (f"extrema against Botella & Peyret 1998 (psi: its vortex centre): {', '.join(parts)}; "
+            f"net flux through x = 0.5: {got['psi_at_lid']:.1e}")
+
+
 def line_errors(sampled, reference):
     """Section 7 error of one line: differences normalised by the reference line's range."""
     sampled, reference = np.asarray(sampled, float), np.asarray(reference, float)
@@ -220,6 +245,10 @@ def compare(snapshot, re, h=None, fit="quadratic"):
     for line in component:
         sampled, _ = sample(line, dense, f"dense {line}-line")
         record["dense"][line] = {"coordinate": dense.tolist(), "sampled": sampled.tolist()}
+    record["extrema"] = centre_line_extrema(record["dense"])
+    if re == 1000:
+        with open(REFERENCE_DIR / "botella1998_re1000_extrema.csv", newline="") as f:
+            record["extrema_reference"] = {row[0]: float(row[1]) for row in list(csv.reader(f))[1:]}
     for name, ref in refs.items():
         lines = {}
         for line in component:
@@ -272,6 +301,7 @@ def print_table(record):
     print(heading(record))
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip())
+    print(extrema_line(record))
     print(f"larger of the two lines: {worst_lines(record)}")
 
 

@@ -376,6 +376,19 @@ def test_ghia_against_botella(_):
     assert 0.020 < cc.line_errors(refs["botella1998"]["v"][1], refs["ghia1982"]["v"][1])["max"] < 0.022
 
 
+def test_centre_line_extrema(_):
+    """psi(0.5, y) = -y^2 (1 - y)^2, so u = -2 y (1 - y)(1 - 2 y); v = sin(2 pi x) / 2 - x / 4."""
+    y = np.linspace(0.0, 1.0, cc.DENSE_POINTS)
+    u = -2 * y * (1 - y) * (1 - 2 * y)
+    v = 0.5 * np.sin(2 * np.pi * y) - 0.25 * y
+    got = cc.centre_line_extrema({"u": {"coordinate": y.tolist(), "sampled": u.tolist()},
+                                  "v": {"coordinate": y.tolist(), "sampled": v.tolist()}})
+    assert abs(got["psi_min_on_x_0.5"] + 1 / 16) < 1e-5, got     # trapezoid on 201 points
+    assert abs(got["psi_at_lid"]) < 1e-12, got
+    assert abs(got["u_min"] - u.min()) < TOL and abs(got["v_max"] - v.max()) < TOL and abs(got["v_min"] - v.min()) < TOL
+    assert abs(u.min() + 1 / (3 * math.sqrt(3))) < 1e-4          # -2 s (1 - s)(1 - 2 s) at s = 1/2 - 1/sqrt(12)
+
+
 def main():
     tests = [f for n, f in globals().items() if n.startswith("test_")]
     passed = failed = 0
