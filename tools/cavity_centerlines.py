@@ -310,7 +310,8 @@ def write_markdown(record, path):
              f"at the 17 reference points.", "",
              "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in table_rows(record)]
-    lines += ["", f"Larger of the two lines: {worst_lines(record)}.", "", f"{extrema_line(record)[0].upper()}{extrema_line(record)[1:]}."]
+    extrema = extrema_line(record)
+    lines += ["", f"Larger of the two lines: {worst_lines(record)}.", "", f"{extrema[0].upper()}{extrema[1:]}."]
     Path(path).write_text("\n".join(lines) + "\n")
 
 

@@ -9,6 +9,27 @@
 
 namespace gfdmix {
 
+// At a fixed or uniformly sliding no-slip wall u_t,tt = 0 and the wall's own acceleration and
+// convection vanish, so the tangential momentum balance reads nu u_t,nn = dp/dt there. The pressure
+// gradient at the mirror point (the mirror fit of p over fluid and wall particles) stands for the
+// wall's: they differ by a d2p/(dt dn), O(h), so the dummy's added a^2 u_t,nn is off by O(h^3).
+// Near corners tapered to none, or to the fit's curvature (-dummy_tangential_curvature_corner_fit).
+static double BalanceCurvature(double fromPressure, double fromFit, double taper, bool blendToFit)
+{
+  return taper * fromPressure + (blendToFit ? (1 - taper) * fromFit : 0.0);
+}
+
+// The axis of the flat wall between a dummy at xd and its mirror point xm (the one coordinate in
+// which they differ), or -1 behind a corner, where the mirror is a point reflection.
+template <int Dim>
+static int FlatWallAxis(const Point<Dim> &xd, const Point<Dim> &xm, PetscReal h)
+{
+  int axis = -1, axes = 0;
+  for (int d = 0; d < Dim; ++d)
+    if (std::abs(xd[d] - xm[d]) > 1e-9 * h) axis = d, ++axes;
+  return axes == 1 ? axis : -1;
+}
+
 template <int Dim>
 PetscErrorCode WallMirror<Dim>::setFromOptions(MPI_Comm comm)
 {
@@ -102,6 +123,30 @@ PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, Pa
   for (size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
   std::vector<PetscInt> fill(start_.begin(), start_.end() - 1);
   for (PetscInt s = 0; s < nd; ++s) members_[fill[cell[s]]++] = s;
+  if (fromPressure_) PetscCall(setUpCornerTaper(ps));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The pressure source's weight per slot (the mirror points never move): smoothstep from none within
+// R of a corner of the region to full beyond 2R, R along the wall in units of the region's size.
+// Each slot's dummy is owned by one rank; the sum over ranks fills every slot.
+template <int Dim>
+PetscErrorCode WallMirror<Dim>::setUpCornerTaper(const ParticleSet<Dim> &ps)
+{
+  PetscFunctionBeginUser;
+  taper_.assign(xm_.size(), 0.0);
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
+    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
+    const PetscInt s = slot_.at(ps.gid[i]);
+    const int      n = FlatWallAxis(ps.x[i], xm_[s], hm_[s]);
+    if (n < 0) continue;
+    double r2 = 0;
+    for (int d = 0; d < Dim; ++d)
+      if (d != n) r2 += std::pow(std::min(xm_[s][d] - region_.lo[d], region_.hi[d] - xm_[s][d]) / (region_.hi[d] - region_.lo[d]), 2);
+    const double z = cornerRadius_ > 0 ? std::clamp(std::sqrt(r2) / cornerRadius_ - 1, 0.0, 1.0) : 1.0;
+    taper_[s]      = z * z * (3 - 2 * z);
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, taper_.data(), static_cast<int>(taper_.size()), MPI_DOUBLE, MPI_SUM, comm_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -114,17 +159,6 @@ static void SetDummies(const ParticleSet<Dim> &ps, double *u, const double *uw)
       for (int d = 0; d < Dim; ++d) u[i * Dim + d] = uw ? uw[i * Dim + d] : 0.0;
 }
 
-// The axis of the flat wall between a dummy at xd and its mirror point xm (the one coordinate in
-// which they differ), or -1 behind a corner, where the mirror is a point reflection.
-template <int Dim>
-static int FlatWallAxis(const Point<Dim> &xd, const Point<Dim> &xm, PetscReal h)
-{
-  int axis = -1, axes = 0;
-  for (int d = 0; d < Dim; ++d)
-    if (std::abs(xd[d] - xm[d]) > 1e-9 * h) axis = d, ++axes;
-  return axes == 1 ? axis : -1;
-}
-
 template <int Dim>
 void WallMirror<Dim>::wallValues(const ParticleSet<Dim> &ps, double *u, bool homogeneous) const
 {
@@ -135,7 +169,7 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const
 {
   PetscFunctionBeginUser;
-  const bool balance = tangential_ && fromPressure_ && !homogeneous;
+  const bool balance = fromPressure_ && !homogeneous;
   PetscCheck(!balance || pressure_ >= 0, comm_, PETSC_ERR_ORDER, "-dummy_tangential_curvature_source pressure needs the pressure field (setMomentumBalance)");
   PetscCall(extend(ps, halo, u, homogeneous ? nullptr : ps.data(wallVel_), balance ? ps.data(pressure_) : nullptr));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -157,16 +191,24 @@ PetscErrorCode WallMirror<Dim>::extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, do
     SetDummies(ps, u, uw);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  std::vector<double> fit, curv;
-  // With the pressure source, only the velocity itself (p given) gets the tangential curvature.
+  std::vector<double> fit, curv, gradP;
+  // With the pressure source, only the velocity itself (p given) gets the tangential curvature. The
+  // pressure joins the velocity's fit as one more component: the same moments, one reduction.
   const bool tangential = tangential_ && (!fromPressure_ || p);
   const bool curved     = curvature_ || tangential;
-  PetscCall(fitAtMirrors(ps, u, &fit, curved ? &curv : nullptr));
-  if (p) PetscCall(balanceCurvature(ps, p, &curv));
+  const int  nc         = p ? Dim + 1 : Dim;
+  if (p) {
+    packed_.resize(static_cast<size_t>(ps.numOwned()) * nc);
+    for (PetscInt j = 0; j < ps.numOwned(); ++j) {
+      for (int d = 0; d < Dim; ++d) packed_[j * nc + d] = u[j * Dim + d];
+      packed_[j * nc + Dim] = p[j];
+    }
+  }
+  PetscCall(fitAtMirrors(ps, p ? packed_.data() : u, &fit, curved ? &curv : nullptr, nc, p ? &gradP : nullptr));
   for (PetscInt i = 0; i < ps.numOwned(); ++i) {
     if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
     const PetscInt s = slot_.at(ps.gid[i]);
-    const double  *f = &fit[static_cast<size_t>(s) * Dim];
+    const double  *f = &fit[static_cast<size_t>(s) * nc];
     for (int d = 0; d < Dim; ++d) u[i * Dim + d] = (uw ? 2 * uw[i * Dim + d] : 0.0) - f[d];
     const int n = curved ? FlatWallAxis(ps.x[i], xm_[s], hm_[s]) : -1;
     if (n < 0) continue;
@@ -174,7 +216,9 @@ PetscErrorCode WallMirror<Dim>::extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, do
     const double a2 = 0.25 * (ps.x[i] - xm_[s]).squaredNorm();
     for (int d = 0; d < Dim; ++d) {
       if (!(d == n ? static_cast<bool>(curvature_) : tangential)) continue;
-      double add = a2 * curv[static_cast<size_t>(s) * Dim + d];
+      double k = curv[static_cast<size_t>(s) * Dim + d];
+      if (p && d != n) k = BalanceCurvature(gradP[static_cast<size_t>(s) * Dim + d] / nu_, k, taper_[s], cornerFit_);
+      double add = a2 * k;
       if (p && d != n && clip_ > 0) {
         // a layer thinner than the dummy's depth is no quadratic there: bound the added curvature
         // by the velocity difference the plain mirror carries across the wall
@@ -288,7 +332,7 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
     const Eigen::MatrixXd coef = M.ldlt().solve(B);
     for (int d = 0; d < nc; ++d) (*fit)[static_cast<size_t>(it->second) * nc + d] = coef(0, d);
     if (grad)
-      for (int t = 0; t < Dim; ++t) (*grad)[static_cast<size_t>(it->second) * Dim + t] = coef(1 + t, 0) / hm_[it->second];
+      for (int t = 0; t < Dim; ++t) (*grad)[static_cast<size_t>(it->second) * Dim + t] = coef(1 + t, nc - 1) / hm_[it->second];
     if (!curv) continue;
     // Behind a flat wall (the gap to the mirror point along one axis n), per component: for u_n,
     // d2u_n/dn2 = -sum_t d2u_t/(dt dn) by div u = 0 differentiated along n (the fit's coefficient of
@@ -301,39 +345,6 @@ PetscErrorCode WallMirror<Dim>::fitAtMirrors(const ParticleSet<Dim> &ps, const d
       if (t != n) {
         k[n] -= coef(1 + QuadraticDiagonal<Dim>(std::min(t, n)) + std::abs(t - n), t) / h2;
         k[t] = 2 * coef(1 + QuadraticDiagonal<Dim>(n), t) / h2;
-      }
-  }
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// At a fixed or uniformly sliding no-slip wall u_t,tt = 0 and the wall's own acceleration and
-// convection vanish, so the tangential momentum balance reads nu u_t,nn = dp/dt there. The pressure
-// gradient at the mirror point (quadratic fit of p over fluid and wall particles) stands for the
-// wall's: they differ by a d2p/(dt dn), O(h), so the dummy's added a^2 u_t,nn is off by O(h^3).
-// Replaces the tangential entries of curv, tapered to none (or to the fit's, _corner_fit) at corners.
-template <int Dim>
-PetscErrorCode WallMirror<Dim>::balanceCurvature(const ParticleSet<Dim> &ps, const double *p, std::vector<double> *curv) const
-{
-  PetscFunctionBeginUser;
-  std::vector<double> value, grad;
-  PetscCall(fitAtMirrors(ps, p, &value, nullptr, 1, &grad));
-  for (PetscInt i = 0; i < ps.numOwned(); ++i) {
-    if (ps.kind[i] != static_cast<int>(Kind::Dummy)) continue;
-    const PetscInt s = slot_.at(ps.gid[i]);
-    const int      n = FlatWallAxis(ps.x[i], xm_[s], hm_[s]);
-    if (n < 0) continue;
-    // distance of the mirror point from the nearest corner of the region, in units of its size
-    double r2 = 0;
-    for (int d = 0; d < Dim; ++d) {
-      const double e = std::min(xm_[s][d] - region_.lo[d], region_.hi[d] - xm_[s][d]) / (region_.hi[d] - region_.lo[d]);
-      if (d != n) r2 += e * e;
-    }
-    const double z = cornerRadius_ > 0 ? std::clamp(std::sqrt(r2) / cornerRadius_ - 1, 0.0, 1.0) : 1.0;
-    const double taper = z * z * (3 - 2 * z);
-    for (int t = 0; t < Dim; ++t)
-      if (t != n) {
-        double &k = (*curv)[static_cast<size_t>(s) * Dim + t];
-        k         = taper * grad[static_cast<size_t>(s) * Dim + t] / nu_ + (cornerFit_ ? (1 - taper) * k : 0.0);
       }
   }
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -67,7 +67,7 @@ TEST(CavityRun, DistributedEqualsSerialWithCornerSubtraction) { CheckDistributed
 // Both curvatures in the mirror and the fit's viscous Laplacian; and the remeshed step's
 // departure-point fit.
 TEST(CavityRun, DistributedEqualsSerialWithCurvedMirror) { CheckDistributedEqualsSerial("-dummy_tangential_curvature -dummy_normal_curvature -viscous_laplacian fit"); }
-// The tangential curvature from the wall's momentum balance: a second mirror fit, of the pressure.
+// The tangential curvature from the wall's momentum balance: the pressure as one more component of the mirror fit.
 TEST(CavityRun, DistributedEqualsSerialWithPressureBalanceCurvature)
 {
   CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -dummy_tangential_curvature -dummy_tangential_curvature_source pressure");

@@ -62,7 +62,7 @@ public:
   // The pressure field and kinematic viscosity for -dummy_tangential_curvature_source pressure
   // (single phase); only apply() on the velocity with its wall values uses them.
   void setMomentumBalance(int pressureField, PetscReal nu) { pressure_ = pressureField, nu_ = nu; }
-  bool balanceFromPressure() const { return tangential_ && fromPressure_; }
+  bool balanceFromPressure() const { return fromPressure_; } // implies tangential_
   bool mirrored() const { return mirror_; }
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
@@ -70,10 +70,10 @@ private:
   // MLS value of u (from fluid and wall particles) at the mirror point of every dummy, by slot.
   // curv (optional): Dim per slot behind flat walls, from the quadratic fit: d2u_n/dn2 for the
   // normal component (by continuity), d2u_t/dn2 for the tangential ones (0 at corners).
-  // grad (optional, Dim per slot): the fit's gradient at the mirror point (used with nc = 1).
+  // grad (optional, Dim per slot): the gradient of the last of the nc components at the mirror point.
   PetscErrorCode fitAtMirrors(const ParticleSet<Dim> &ps, const double *u, std::vector<double> *fit, std::vector<double> *curv = nullptr, int nc = Dim, std::vector<double> *grad = nullptr) const;
-  // The tangential entries of curv from the wall's momentum balance with the pressure p.
-  PetscErrorCode balanceCurvature(const ParticleSet<Dim> &ps, const double *p, std::vector<double> *curv) const;
+  // taper_ for the pressure source, from the owned dummies' wall axes. Collective.
+  PetscErrorCode setUpCornerTaper(const ParticleSet<Dim> &ps);
   // The odd extension of u about uw (null: zero); p non-null: tangential curvature from the balance.
   PetscErrorCode extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, const double *uw, const double *p) const;
   template <class F>
@@ -89,6 +89,8 @@ private:
   PetscReal                              clip_ = 1;             // ... _clip
   PetscBool                              cornerFit_ = PETSC_FALSE; // ... _corner_fit
   Box<Dim>                               region_;
+  std::vector<double>                    taper_;  // the pressure source's corner weight, by slot
+  mutable std::vector<double>            packed_; // velocity and pressure side by side for one fit
   int                                    pressure_ = -1;
   PetscReal                              nu_ = 0;
   int                                    wallVel_ = -1;
