@@ -83,7 +83,8 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
 // that u^n has on the stencils of the moved cloud. That is mostly the last projection's residual,
 // which falls only as dt^0.55, so the correction per unit time grows as dt falls
 // (docs/cavity_results.md, "What the projection carries from step to step"). With tau it is removed
-// at a rate that does not depend on the step.
+// at a rate that does not depend on the step. With -singular_subtraction the corner flow's share of
+// D u is not a divergence of the flow: it stays removed in full, and only the rest is relaxed.
 template <int Dim>
 void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
 {
@@ -95,8 +96,9 @@ void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Di
   for (size_t k = 0; k < carried_.size(); ++k) carried_[k] = ud[k] - ustar_[k] + u[k]; // u, with u*'s wall values
   tau_.resize(n);
   op.divergence(carried_.data(), tau_.data());
+  const double *corner = corner_.active() && !homogeneous_ ? corner_.divergence().data() : nullptr; // removed in full above
   for (PetscInt i = 0; i < n; ++i)
-    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * tau_[i];
+    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * (tau_[i] - (corner ? corner[i] : 0.0));
 }
 
 // PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.

@@ -139,8 +139,8 @@ PetscErrorCode Simulation<Dim>::checkOptionCombinations()
   PetscCheck(!orth_.active() || !(exact_.active() || corner_.active() || weightTerm_ || opt_.ppePasses > 1 || opt_.pressureIncrement > 0),
              comm_, PETSC_ERR_SUP,
              "-projection %s replaces the PPE: it does not combine with -ppe_exact_rows, -singular_subtraction, -ppe_passes > 1, -pressure_increment > 0 or a mixture; use -projection approximate", orth_.name());
-  PetscCheck(!(opt_.divergenceRelaxation > 0 && (corner_.active() || exact_.active())), comm_, PETSC_ERR_SUP,
-             "-ppe_divergence_relaxation %g with -singular_subtraction or -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
+  PetscCheck(!(opt_.divergenceRelaxation > 0 && exact_.active()), comm_, PETSC_ERR_SUP,
+             "-ppe_divergence_relaxation %g with -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
   PetscCheck(!(weightTerm_ && corner_.active()), comm_, PETSC_ERR_SUP, "-singular_subtraction is single-phase only (the subtracted Stokes flow has one viscosity)");
   PetscCheck(!(weightTerm_ && mirror_.balanceFromPressure()), comm_, PETSC_ERR_SUP, "-dummy_tangential_curvature_source pressure is single-phase only (the wall's balance nu u_t,nn = dp/dt has one viscosity); use -dummy_tangential_curvature_source fit");

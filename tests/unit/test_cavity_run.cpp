@@ -207,23 +207,30 @@ TEST(CavityRun, ExactRowsRemoveTheCornerDivergence)
 
 // The mass source next to the upstream lid end (sum of div u dV over the 0.15 x 0.15 corner square,
 // the error that drives the first-order centre-line error; docs/cavity_results.md) with and without
-// the subtraction of the singular corner flow, after 5 steps on the fixed lattice.
+// the subtraction of the singular corner flow, after 5 steps on the fixed lattice; and the same pair
+// with -ppe_divergence_relaxation (tau = 5 dt), where the corner flow's share of D u must stay
+// removed in full: relaxed with the rest (as a first version did), it came back, 1.5e-2 against
+// 2.0e-2 for the relaxation alone and 0.87e-2 with the share removed.
 TEST(CavityRun, CornerSubtractionReducesTheCornerSource)
 {
-  double sum[2];
-  for (int sub = 0; sub < 2; ++sub) {
+  const char *runs[] = {"-eulerian", "-eulerian -singular_subtraction", "-eulerian -ppe_divergence_relaxation 0.05",
+                        "-eulerian -singular_subtraction -ppe_divergence_relaxation 0.05"};
+  double      sum[4];
+  for (int sub = 0; sub < 4; ++sub) {
     Simulation<2> sim;
-    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, sub ? "-eulerian -singular_subtraction" : "-eulerian", 5), 0);
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, runs[sub], 5), 0);
     const auto &ps  = sim.particles();
     const int   div = ps.fieldIndex("divergence");
     double      loc = 0;
     for (PetscInt i = 0; i < ps.numOwned(); ++i)
       if (isFluid(ps.kind[i]) && ps.x[i][0] < 0.15 && ps.x[i][1] > 0.85) loc += ps.data(div)[i] * 0.05 * 0.05;
     MPI_Allreduce(&loc, &sum[sub], 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
-    PetscPrintf(PETSC_COMM_WORLD, "corner subtraction %s: sum of div u dV over the upper left corner square %.6e\n", sub ? "on" : "off", sum[sub]);
+    PetscPrintf(PETSC_COMM_WORLD, "[%s] dt %.3e: sum of div u dV over the upper left corner square %.6e\n", runs[sub], (double)sim.lastReport().dt, sum[sub]);
+    if (sub >= 2) EXPECT_GT(0.05, 2 * sim.lastReport().dt) << "the relaxation acts only for tau > dt";
     ASSERT_EQ(sim.destroy(), 0);
   }
   EXPECT_LT(std::abs(sum[1]), 0.5 * std::abs(sum[0]));
+  EXPECT_LT(std::abs(sum[3]), 0.5 * std::abs(sum[2]));
 }
 
 // A uniform body force on a fluid of one density is balanced by a hydrostatic pressure: the
@@ -275,6 +282,10 @@ TEST(CavityRun, DistributedEqualsSerialWithSymmetricProjection) { CheckDistribut
 TEST(CavityRun, DistributedEqualsSerialWithSymmetricProjectionVariants)
 {
   CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -projection symmetric -projection_laplacian kernel -projection_extension_odd");
+}
+TEST(CavityRun, DistributedEqualsSerialWithRemeshSubtractionAndRelaxation)
+{
+  CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction -ppe_divergence_relaxation 0.05");
 }
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAndCornerSubtraction) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction"); }
 
