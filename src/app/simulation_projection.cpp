@@ -90,15 +90,54 @@ void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Di
 {
   const PetscReal tau = opt_.divergenceRelaxation;
   if (tau <= dt) return; // 0 or a time no longer than the step: the paper's projection
+  carriedDivergence(op, ud, tau_);
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * tau_[i];
+}
+
+// D u^n on the PPE's stencils (u with u*'s wall values, as the source sees them), less the corner
+// flow's share with -singular_subtraction, which is not a divergence of the flow and stays removed
+// in full.
+template <int Dim>
+void Simulation<Dim>::carriedDivergence(const GfdOperators<Dim> &op, const double *ud, std::vector<double> &out)
+{
   const PetscInt n = ps_.numOwned();
   const double  *u = ps_.data(vel_);
   carried_.resize(ps_.numTotal() * Dim);
-  for (size_t k = 0; k < carried_.size(); ++k) carried_[k] = ud[k] - ustar_[k] + u[k]; // u, with u*'s wall values
+  for (size_t k = 0; k < carried_.size(); ++k) carried_[k] = ud[k] - ustar_[k] + u[k];
+  out.resize(n);
+  op.divergence(carried_.data(), out.data());
+  if (corner_.active() && !homogeneous_)
+    for (PetscInt i = 0; i < n; ++i) out[i] -= corner_.divergence()[i];
+}
+
+// -dummy_tangential_curvature_pressure predictor: a second solve with the same matrix, for the
+// pressure of the predictor's change alone: every Laplacian row takes its source from u* - u
+// (fluid rows all neighbours, wall rows their fluid ones), the wall-normal rows keep theirs. The
+// projection's own pressure also removes the divergence u^n carries in, a part that grows as 1/dt
+// and is no pressure of the flow; the next step's wall balance reads this one.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::solveBalancePressure(PetscReal dt, const GfdOperators<Dim> &op)
+{
+  PetscFunctionBeginUser;
+  if (pb_ < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  const PetscInt n = ps_.numOwned();
+  const double  *u = ps_.data(vel_);
+  balanceInc_.resize(ps_.numTotal() * Dim);
+  for (size_t k = 0; k < balanceInc_.size(); ++k) balanceInc_[k] = ustar_[k] - u[k];
+  balanceRhs_.resize(n);
   tau_.resize(n);
-  op.divergence(carried_.data(), tau_.data());
-  const double *corner = corner_.active() && !homogeneous_ ? corner_.divergence().data() : nullptr; // removed in full above
+  op.divergence(balanceInc_.data(), balanceRhs_.data());
+  op.divergence(balanceInc_.data(), tau_.data(), true);
+  const bool corner = corner_.active() && !homogeneous_; // its share, removed on every row of rhs_, is not in u* - u
   for (PetscInt i = 0; i < n; ++i)
-    if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * (tau_[i] - (corner ? corner[i] : 0.0));
+    balanceRhs_[i] = !ppe_.laplacianRow(ps_, i) ? rhs_[i] + (corner ? corner_.divergence()[i] / dt : 0.0) : (isFluid(ps_.kind[i]) ? balanceRhs_[i] : tau_[i]) / dt;
+  std::swap(rhs_, balanceRhs_);
+  SolveStats           stats;
+  const PetscErrorCode ierr = solvePpe(dt, ps_.data(pb_), &stats);
+  std::swap(rhs_, balanceRhs_);
+  PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 // PPE (eqs. 21-22) and velocity correction u = u* - dt grad p.
@@ -123,6 +162,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   }
   double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself
   PetscCall(solvePpe(dt, phi, &report_.ppe));
+  if (!orth_.active()) PetscCall(solveBalancePressure(dt, op));
   if (phi_ >= 0) {
     double *p = ps_.data(p_);
     for (PetscInt i = 0; i < n; ++i) p[i] = opt_.pressureIncrement * p[i] + phi[i];

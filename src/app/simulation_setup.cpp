@@ -59,6 +59,7 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
   PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation", "Time [s] over which the fluid rows remove the divergence the velocity carries into a step (on a moving cloud, the divergence it has on the moved stencils); the predictor's change is projected in full. 0: all of it in each step, the paper's projection", &opt_.divergenceRelaxation, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsTwoWay("-dummy_tangential_curvature_pressure", "With -dummy_tangential_curvature_source pressure: the pressure the wall's balance reads, the projection's (full) or a second solve's for the predictor's change D(u* - u)/dt alone (predictor), without the part that removes the divergence the velocity carries in, which grows as 1/dt", "full", "predictor", &opt_.balancePredictor));
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   PetscCall(GfdOptionsTwoWay("-position_update", "Velocity that moves the particles over a step: the projected new velocity u^{n+1} (the paper) or the trapezoid (u^n + u^{n+1}) / 2, second order in the positions", "new", "trapezoid", &opt_.trapezoid));
   PetscCall(PetscOptionsBool("-eulerian", "Hold the particles fixed and add the convective term (a diagnostic frame; the paper's scheme is Lagrangian)", "gfdmix", opt_.eulerian, &opt_.eulerian, nullptr));
@@ -87,6 +88,10 @@ PetscErrorCode Simulation<Dim>::buildPhysics()
   normal_ = ps_.fieldIndex("normal");
   PetscCall(ps_.registerField("divergence", 1, true, &div_)); // after projection: a user's first check
   if (opt_.pressureIncrement > 0) PetscCall(ps_.registerField("pressure_increment", 1, false, &phi_)); // the PPE's unknown, kept for its warm start
+  if (opt_.balancePredictor && mirror_.balanceFromPressure()) { // the next step's dummies read it: written, so a restart continues exactly
+    PetscCall(ps_.registerField("balance_pressure", 1, true, &pb_));
+    ps_.field(pb_).restartFrom = "pressure";
+  }
   PetscCheck(vel_ >= 0 && p_ >= 0, comm_, PETSC_ERR_PLIB, "Scene %s must register 'velocity' and 'pressure'", scene_->name());
   std::vector<std::string> termNames = scene_->termNames();
   if (opt_.eulerian && !opt_.remesh) termNames.push_back("convection");
@@ -112,7 +117,7 @@ PetscErrorCode Simulation<Dim>::setUpSolvers()
   PetscCall(exact_.setFromOptions(comm_));
   PetscCall(corner_.setFromOptions(comm_));
   PetscCall(corner_.setUp(comm_, *scene_, mirror_, scene_->termParameters().nu));
-  mirror_.setMomentumBalance(p_, scene_->termParameters().nu);
+  mirror_.setMomentumBalance(pb_ >= 0 ? pb_ : p_, scene_->termParameters().nu);
   PetscCall(orth_.setFromOptions(comm_, scene_->spacing()));
   PetscCall(filter_.setFromOptions(comm_));
   filter_.setWalls(scene_->fluidRegion());
@@ -143,6 +148,10 @@ PetscErrorCode Simulation<Dim>::checkOptionCombinations()
              "-ppe_divergence_relaxation %g with -ppe_exact_rows: their corner divergence is removed in each step; use -ppe_divergence_relaxation 0",
              (double)opt_.divergenceRelaxation);
   PetscCheck(!(weightTerm_ && corner_.active()), comm_, PETSC_ERR_SUP, "-singular_subtraction is single-phase only (the subtracted Stokes flow has one viscosity)");
+  PetscCheck(!opt_.balancePredictor || mirror_.balanceFromPressure(), comm_, PETSC_ERR_ARG_INCOMP,
+             "-dummy_tangential_curvature_pressure predictor needs -dummy_tangential_curvature_source pressure (it is the pressure that balance reads)");
+  PetscCheck(!(opt_.balancePredictor && (orth_.active() || exact_.active() || opt_.pressureIncrement > 0 || opt_.ppePasses > 1)), comm_, PETSC_ERR_SUP,
+             "-dummy_tangential_curvature_pressure predictor needs the paper's one-pass projection of p itself: not with -projection orthogonal/symmetric, -ppe_exact_rows, -pressure_increment > 0 or -ppe_passes > 1");
   PetscCheck(!(weightTerm_ && mirror_.balanceFromPressure()), comm_, PETSC_ERR_SUP, "-dummy_tangential_curvature_source pressure is single-phase only (the wall's balance nu u_t,nn = dp/dt has one viscosity); use -dummy_tangential_curvature_source fit");
   PetscCheck(!exact_.active() || wallVel_ >= 0, comm_, PETSC_ERR_PLIB, "-ppe_exact_rows needs the 'wall_velocity' field");
   PetscCheck(opt_.wallRhs != 2 || wallVel_ >= 0, comm_, PETSC_ERR_SUP, "-ppe_wall_rhs hybrid needs the wall velocities of the mirror (-dummy_mirror 1)");

@@ -72,9 +72,11 @@ PetscErrorCode ReadLocal(const std::string &path, ParticleSet<Dim> &ps, int64_t 
   for (int f = 0; f < ps.numFields(); ++f) {
     Field &fld = ps.field(f);
     if (!fld.output) continue;
-    const int wc = SnapshotComponents<Dim>(fld.ncomp);
+    const int   wc     = SnapshotComponents<Dim>(fld.ncomp);
+    const bool  absent = !fld.restartFrom.empty() && H5Lexists(file.get(), fld.name.c_str(), H5P_DEFAULT) <= 0;
+    const char *source = absent ? fld.restartFrom.c_str() : fld.name.c_str();
     buf.resize(wc * n);
-    PetscCall(ReadWhole(file.get(), path, fld.name.c_str(), H5T_NATIVE_DOUBLE, n, wc, buf.data()));
+    PetscCall(ReadWhole(file.get(), path, source, H5T_NATIVE_DOUBLE, n, wc, buf.data()));
     for (PetscInt i = 0; i < ps.numOwned(); ++i)
       for (int c = 0; c < fld.ncomp; ++c) fld.v[i * fld.ncomp + c] = buf[wc * mine[i] + c];
   }

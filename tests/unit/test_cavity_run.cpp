@@ -2,6 +2,8 @@
 // the projection removes the divergence of the predicted velocity away from the lid corners.
 #include <gfdmix/app/simulation.hpp>
 #include <gtest/gtest.h>
+#include <array>
+#include <map>
 
 using namespace gfdmix;
 
@@ -71,6 +73,10 @@ TEST(CavityRun, DistributedEqualsSerialWithCurvedMirror) { CheckDistributedEqual
 TEST(CavityRun, DistributedEqualsSerialWithPressureBalanceCurvature)
 {
   CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -dummy_tangential_curvature -dummy_tangential_curvature_source pressure");
+}
+TEST(CavityRun, DistributedEqualsSerialWithPredictorBalancePressure)
+{
+  CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -singular_subtraction -dummy_tangential_curvature_source pressure -dummy_tangential_curvature_pressure predictor");
 }
 TEST(CavityRun, DistributedEqualsSerialWithRemeshAboutTheDeparturePoint) { CheckDistributedEqualsSerial("-eulerian -eulerian_convection remesh -remesh_centre departure -remesh_degree 4"); }
 // The default filter after the projection mirrors and extends L u across ranks (DistributedEqualsSerial);
@@ -226,7 +232,9 @@ TEST(CavityRun, CornerSubtractionReducesTheCornerSource)
       if (isFluid(ps.kind[i]) && ps.x[i][0] < 0.15 && ps.x[i][1] > 0.85) loc += ps.data(div)[i] * 0.05 * 0.05;
     MPI_Allreduce(&loc, &sum[sub], 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
     PetscPrintf(PETSC_COMM_WORLD, "[%s] dt %.3e: sum of div u dV over the upper left corner square %.6e\n", runs[sub], (double)sim.lastReport().dt, sum[sub]);
-    if (sub >= 2) EXPECT_GT(0.05, 2 * sim.lastReport().dt) << "the relaxation acts only for tau > dt";
+    if (sub >= 2) {
+      EXPECT_GT(0.05, 2 * sim.lastReport().dt) << "the relaxation acts only for tau > dt";
+    }
     ASSERT_EQ(sim.destroy(), 0);
   }
   EXPECT_LT(std::abs(sum[1]), 0.5 * std::abs(sum[0]));
@@ -317,4 +325,60 @@ TEST(CavityRun, RemeshedConvectionIsStableAtRe1000)
   EXPECT_LT(tEnd[0], 2.0) << "forward Euler with central convection is expected to blow up";
   EXPECT_GE(tEnd[1], 2.0);
   EXPECT_LE(umax, 1.0);
+}
+
+namespace {
+
+// One step from the snapshot in `dir` with time step dt: the fields `pressure` and
+// `balance_pressure` of the owned particles, by gid.
+PetscErrorCode StepFrom(const char *dir, const char *extra, double dt, std::map<PetscInt, std::array<double, 2>> *p)
+{
+  char opts[512];
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(opts, sizeof(opts), "%s -restart %s -dt %g", extra, dir, dt));
+  Simulation<2> sim;
+  PetscCall(SetUpAndRun(sim, PETSC_COMM_WORLD, opts, 1));
+  const auto &ps = sim.particles();
+  const int   ip = ps.fieldIndex("pressure"), ib = ps.fieldIndex("balance_pressure");
+  PetscCheck(ib >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "no balance_pressure field");
+  for (PetscInt i = 0; i < ps.numOwned(); ++i) (*p)[ps.gid[i]] = {ps.data(ip)[i], ps.data(ib)[i]};
+  PetscCall(sim.destroy());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+// -dummy_tangential_curvature_pressure predictor: from the same state, the pressure of the
+// predictor's change does not depend on the step (its source is (u* - u)/dt = the acceleration),
+// while the projection's pressure, which also removes the divergence the velocity carries in, grows
+// as 1/dt. Re = 1000 on the fixed lattice with the remeshed step and the corner subtraction.
+TEST(CavityRun, PredictorBalancePressureDoesNotDependOnTheStep)
+{
+  const char *extra = "-re 1000 -eulerian -eulerian_convection remesh -singular_subtraction -projection_filter 0 -dummy_tangential_curvature_source pressure "
+                      "-dummy_tangential_curvature_pressure predictor";
+  char        base[512];
+  PetscSNPrintf(base, sizeof(base), "%s -dt 0.004 -t_end 0.4 -output_interval 0.4 -monitor_interval 1000", extra);
+  {
+    Simulation<2> sim;
+    ASSERT_EQ(SetUpAndRun(sim, PETSC_COMM_WORLD, base, 0), 0);
+    ASSERT_EQ(sim.run(), 0);
+    ASSERT_EQ(sim.destroy(), 0);
+  }
+  std::map<PetscInt, std::array<double, 2>> a, b;
+  ASSERT_EQ(StepFrom("test_cavity_run_output", extra, 0.004, &a), 0);
+  ASSERT_EQ(StepFrom("test_cavity_run_output", extra, 0.001, &b), 0);
+  ASSERT_EQ(a.size(), b.size());
+  double loc[4] = {0, 0, 0, 0}, glob[4]; // max |p_a - p_b|, max |p_a|, the same for the balance pressure
+  for (const auto &[gid, va] : a) {
+    const auto &vb = b.at(gid);
+    for (int c = 0; c < 2; ++c) {
+      loc[2 * c]     = std::max(loc[2 * c], std::abs(va[c] - vb[c]));
+      loc[2 * c + 1] = std::max(loc[2 * c + 1], std::abs(va[c]));
+    }
+  }
+  MPI_Allreduce(loc, glob, 4, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "one step with dt = 0.004 and 0.001 from the same state: projection pressure differs by %.3e (max %.3e), balance pressure by %.3e (max %.3e)\n", glob[0],
+              glob[1], glob[2], glob[3]);
+  EXPECT_GT(glob[0], 0.1 * glob[1]) << "the projection's pressure carries a part that grows as 1/dt";
+  EXPECT_LT(glob[2], 1e-6 * glob[3]) << "the predictor's pressure is the same at every step";
 }

@@ -71,6 +71,27 @@ TEST(Restart, SnapshotOfAnotherCaseIsRefused)
   EXPECT_EQ(ierr, PETSC_ERR_FILE_UNEXPECTED);
 }
 
+// -dummy_tangential_curvature_pressure predictor: the next step's dummies read the field
+// balance_pressure, which the snapshot holds; a snapshot written without it (another wall closure)
+// continues from its pressure instead.
+TEST(Restart, BalancePressureContinuedRunEqualsUninterruptedRun)
+{
+  const std::string   bal = "-eulerian -eulerian_convection remesh -dummy_tangential_curvature_source pressure -dummy_tangential_curvature_pressure predictor ";
+  std::vector<double> whole, continued, fromOther;
+  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_whole", &whole), 0);
+  ASSERT_EQ(RunCase(bal + "-t_end 0.1 -output_dir test_restart_bal_split", nullptr), 0);
+  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_split -restart test_restart_bal_split", &continued), 0);
+  ASSERT_EQ(RunCase("-eulerian -eulerian_convection remesh -dummy_tangential_curvature_source pressure -t_end 0.1 -output_dir test_restart_bal_full", nullptr), 0);
+  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_full -restart test_restart_bal_full", &fromOther), 0);
+  ASSERT_EQ(whole.size(), continued.size());
+  ASSERT_EQ(whole.size(), fromOther.size());
+  double diff = 0, other = 0;
+  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k])), other = std::max(other, std::abs(whole[k] - fromOther[k]));
+  PetscPrintf(PETSC_COMM_WORLD, "balance pressure: max |restarted - uninterrupted| at t = 0.2: %.3e; from a snapshot of the full pressure's closure: %.3e\n", diff, other);
+  EXPECT_LT(diff, 1e-9) << "positions, velocities, pressures";
+  EXPECT_GT(other, 1e-9) << "the other closure's run is another state, read without error";
+}
+
 // The two-phase cavity: the solid fraction and the acceleration the drift reads come back from the
 // snapshot, so the continued run ends where the uninterrupted one does, solid fraction included.
 TEST(Restart, MixtureContinuedRunEqualsUninterruptedRun)

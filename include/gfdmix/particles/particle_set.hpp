@@ -13,6 +13,7 @@ struct Field {
   int ncomp = 1;
   bool output = true;      // written to snapshots
   bool constant = false;   // never changes after creation: ghosts keep the copy made at halo build
+  std::string restartFrom; // dataset a restart reads when the snapshot lacks this field (written before it existed)
   std::vector<double> v;   // (nOwned + nGhost) * ncomp values, particle-major
 };
 
