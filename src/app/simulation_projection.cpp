@@ -129,9 +129,10 @@ PetscErrorCode Simulation<Dim>::solveBalancePressure(PetscReal dt, const GfdOper
   tau_.resize(n);
   op.divergence(balanceInc_.data(), balanceRhs_.data());
   op.divergence(balanceInc_.data(), tau_.data(), true);
-  const bool corner = corner_.active() && !homogeneous_; // its share, removed on every row of rhs_, is not in u* - u
+  // The corner flow's share, removed from the fluid rows of rhs_, is not in u* - u; the wall-normal
+  // rows (no fluid particle has one) keep rhs_ as it is.
   for (PetscInt i = 0; i < n; ++i)
-    balanceRhs_[i] = !ppe_.laplacianRow(ps_, i) ? rhs_[i] + (corner ? corner_.divergence()[i] / dt : 0.0) : (isFluid(ps_.kind[i]) ? balanceRhs_[i] : tau_[i]) / dt;
+    balanceRhs_[i] = !ppe_.laplacianRow(ps_, i) ? rhs_[i] : (isFluid(ps_.kind[i]) ? balanceRhs_[i] : tau_[i]) / dt;
   std::swap(rhs_, balanceRhs_);
   SolveStats           stats;
   const PetscErrorCode ierr = solvePpe(dt, ps_.data(pb_), &stats);
