@@ -29,6 +29,7 @@ set(GFDMIX_BAD_INPUTS
   "mixture_with_balance_curvature|-mixture -dummy_tangential_curvature_source pressure|-dummy_tangential_curvature_source pressure is single-phase only"
   "balance_clip_out_of_range|-dummy_tangential_curvature_clip -1|-dummy_tangential_curvature_clip -1.: accepted 0"
   "balance_pressure_without_balance|-dummy_tangential_curvature_pressure predictor|-dummy_tangential_curvature_pressure predictor needs -dummy_tangential_curvature_source pressure"
+  "relaxation_given_twice|-ppe_divergence_relaxation 0.01 -ppe_divergence_relaxation_cfl 0.2|-ppe_divergence_relaxation 0.01 and -ppe_divergence_relaxation_cfl 0.2: give one of the two"
   "bad_gravity|-gravity 1,2,3|-gravity takes 2 components"
   "gravity_with_pressure_increment|-gravity 0,-9.81 -pressure_increment 0.5|its hydrostatic part belongs to the old positions"
   "mixture_eulerian|-mixture -eulerian|-eulerian holds the particles fixed but does not advect"

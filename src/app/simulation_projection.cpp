@@ -46,12 +46,7 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
   const PetscInt n = ps_.numOwned();
   rhs_.resize(n);
   work_.resize(n);
-  const double *ud = ustar_.data();
-  if (mirror_.mirrored() && !mirror_.mirroredInPpe()) { // the divergence sees dummies at the wall velocity
-    uppe_.assign(ustar_.begin(), ustar_.end());
-    mirror_.wallValues(ps_, uppe_.data(), homogeneous_);
-    ud = uppe_.data();
-  }
+  const double *ud = ppeVelocity(ustar_.data(), uppe_);
   op.divergence(ud, rhs_.data());
   if (opt_.wallRhs != 1) op.divergence(ud, work_.data(), true); // the velocity form, where rows keep it
   if (opt_.wallRhs > 0) {
@@ -78,6 +73,17 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
   relaxCarriedDivergence(dt, op, ud);
 }
 
+// u as the PPE's divergence sees it: with dummies at the wall velocity unless they are mirrored in
+// the PPE (then u itself); copy holds the changed values.
+template <int Dim>
+const double *Simulation<Dim>::ppeVelocity(const double *u, std::vector<double> &copy)
+{
+  if (!mirror_.mirrored() || mirror_.mirroredInPpe()) return u;
+  copy.assign(u, u + ps_.numTotal() * Dim);
+  mirror_.wallValues(ps_, copy.data(), homogeneous_);
+  return copy.data();
+}
+
 // -ppe_divergence_relaxation tau: the fluid rows' source D u* / dt becomes
 // D (u* - u) / dt + D u / max(tau, dt). The velocity form removes, in every step, the divergence
 // that u^n has on the stencils of the moved cloud. That is mostly the last projection's residual,
@@ -85,14 +91,48 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
 // (docs/cavity_results.md, "What the projection carries from step to step"). With tau it is removed
 // at a rate that does not depend on the step. With -singular_subtraction the corner flow's share of
 // D u is not a divergence of the flow: it stays removed in full, and only the rest is relaxed.
+// In the remeshed step the velocity arrives re-sampled at the departure points and with its dummies
+// mirrored anew: those are this step's own changes and are removed in full. Only what each row
+// left after the last projection (field `relaxed_divergence`, on the same fixed stencils) is
+// relaxed, on the wall rows of the velocity form too: then the steady state satisfies
+// D u = tau (L - D G) p on every row, whatever the step. Relaxing the re-sampling's divergence as
+// well would leave tau D((u.grad)u) in that constraint; leaving the wall rows out keeps dt there.
 template <int Dim>
 void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud)
 {
   const PetscReal tau = opt_.divergenceRelaxation;
   if (tau <= dt) return; // 0 or a time no longer than the step: the paper's projection
+  const PetscInt n = ps_.numOwned();
+  if (res_ >= 0) {
+    const double *res = ps_.data(res_);
+    for (PetscInt i = 0; i < n; ++i) rhs_[i] -= (1 / dt - 1 / tau) * res[i];
+    return;
+  }
   carriedDivergence(op, ud, tau_);
-  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+  for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps_.kind[i]) && ppe_.laplacianRow(ps_, i)) rhs_[i] -= (1 / dt - 1 / tau) * tau_[i];
+}
+
+// The remeshed step's relaxation: what each Laplacian row's own source would be for the projected
+// velocity (fluid rows: D u less the corner flow's share; wall rows in the velocity form: their
+// fluid neighbours' divergence; 0 on rows that take the increment form or are no Laplacian rows).
+template <int Dim>
+void Simulation<Dim>::storeRowResidual(const GfdOperators<Dim> &op)
+{
+  if (res_ < 0) return;
+  const PetscInt n  = ps_.numOwned();
+  const double  *ud = ppeVelocity(ps_.data(vel_), uppe_);
+  double        *res = ps_.data(res_);
+  work_.resize(n);
+  tau_.resize(n);
+  op.divergence(ud, work_.data());
+  op.divergence(ud, tau_.data(), true);
+  for (PetscInt i = 0; i < n; ++i) {
+    const bool velocityForm = opt_.wallRhs == 0 || (opt_.wallRhs == 2 && jumpRow_[i]);
+    if (!ppe_.laplacianRow(ps_, i)) res[i] = 0;
+    else if (isFluid(ps_.kind[i])) res[i] = work_[i] - (corner_.active() && !homogeneous_ ? corner_.divergence()[i] : 0.0);
+    else res[i] = velocityForm ? tau_[i] : 0.0;
+  }
 }
 
 // D u^n on the PPE's stencils (u with u*'s wall values, as the source sees them), less the corner
@@ -174,6 +214,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   PetscCallMPI(MPI_Allreduce(&amax, &amax_, 1, MPIU_REAL, MPI_MAX, comm_));
   for (PetscInt pass = 1; pass < opt_.ppePasses; ++pass) PetscCall(projectAgain(dt, op));
   if (filter_.active()) PetscCall(filterVelocity());
+  storeRowResidual(op);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -271,6 +312,7 @@ template void Simulation<2>::markWallJumpRows();
 template PetscErrorCode Simulation<2>::subtractOldPressureGradient(PetscReal);
 template void Simulation<2>::ppeRightHandSide(PetscReal, const GfdOperators<2> &, bool);
 template void Simulation<2>::relaxCarriedDivergence(PetscReal, const GfdOperators<2> &, const double *);
+template void Simulation<2>::storeRowResidual(const GfdOperators<2> &);
 template PetscErrorCode Simulation<2>::project(PetscReal);
 template PetscErrorCode Simulation<2>::filterVelocity();
 template PetscErrorCode Simulation<2>::solvePpe(PetscReal, double *, SolveStats *);

@@ -59,6 +59,7 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
     PetscCall(PetscOptionsEList("-ppe_wall_rhs", "Source of the wall and inner-dummy PPE rows: the fluid-neighbour divergence of u* (velocity), of the predictor's change u* - u (increment), or increment except where the support holds a jump of the wall velocity (hybrid)", "gfdmix", kinds, 3, kinds[opt_.wallRhs], &opt_.wallRhs, nullptr));
   }
   PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation", "Time [s] over which the fluid rows remove the divergence the velocity carries into a step (on a moving cloud, the divergence it has on the moved stencils); the predictor's change is projected in full. 0: all of it in each step, the paper's projection", &opt_.divergenceRelaxation, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-ppe_divergence_relaxation_cfl", "-ppe_divergence_relaxation given as C dx / U, the step of CFL number C at the initial spacing and the scene's reference speed, so that it scales with the spacing (0: as given)", &opt_.relaxationCfl, 0, Bound::Closed, 10, Bound::Closed, nullptr));
   PetscCall(GfdOptionsTwoWay("-dummy_tangential_curvature_pressure", "With -dummy_tangential_curvature_source pressure: the pressure the wall's balance reads, the projection's (full) or a second solve's for the predictor's change D(u* - u)/dt alone (predictor), without the part that removes the divergence the velocity carries in, which grows as 1/dt", "full", "predictor", &opt_.balancePredictor));
   PetscCall(GfdOptionsRangeInt("-ppe_passes", "Projections per step: each further pass projects the corrected velocity again with the same PPE matrix", &opt_.ppePasses, 1, 5, nullptr));
   PetscCall(GfdOptionsTwoWay("-position_update", "Velocity that moves the particles over a step: the projected new velocity u^{n+1} (the paper) or the trapezoid (u^n + u^{n+1}) / 2, second order in the positions", "new", "trapezoid", &opt_.trapezoid));
@@ -78,6 +79,11 @@ PetscErrorCode Simulation<Dim>::buildPhysics()
   PetscFunctionBeginUser;
   PetscCall(CreateScene<Dim>(opt_.scene, &scene_));
   PetscCall(scene_->setFromOptions(comm_));
+  if (opt_.relaxationCfl > 0) {
+    PetscCheck(opt_.divergenceRelaxation == 0, comm_, PETSC_ERR_ARG_INCOMP, "-ppe_divergence_relaxation %g and -ppe_divergence_relaxation_cfl %g: give one of the two",
+               (double)opt_.divergenceRelaxation, (double)opt_.relaxationCfl);
+    opt_.divergenceRelaxation = opt_.relaxationCfl * scene_->spacing() / scene_->referenceSpeed();
+  }
   h_       = scene_->smoothingLength();
   support_ = kKernelSupport * h_;
   PetscCall(scene_->registerFields(ps_));
@@ -87,6 +93,10 @@ PetscErrorCode Simulation<Dim>::buildPhysics()
   p_      = ps_.fieldIndex("pressure");
   normal_ = ps_.fieldIndex("normal");
   PetscCall(ps_.registerField("divergence", 1, true, &div_)); // after projection: a user's first check
+  if (opt_.divergenceRelaxation > 0 && opt_.eulerian && opt_.remesh) { // the next step relaxes it: written, so a restart continues exactly
+    PetscCall(ps_.registerField("relaxed_divergence", 1, true, &res_));
+    ps_.field(res_).restartFrom = "divergence";
+  }
   if (opt_.pressureIncrement > 0) PetscCall(ps_.registerField("pressure_increment", 1, false, &phi_)); // the PPE's unknown, kept for its warm start
   if (opt_.balancePredictor && mirror_.balanceFromPressure()) { // the next step's dummies read it: written, so a restart continues exactly
     PetscCall(ps_.registerField("balance_pressure", 1, true, &pb_));
@@ -194,6 +204,9 @@ PetscErrorCode Simulation<Dim>::printStartUp()
   PetscCall(KSPGetPC(ppe_.ksp(), &pc));
   PetscCall(PCGetType(pc, &pt));
   PetscCall(PetscPrintf(comm_, "\nPPE solver: KSP %s, PC %s, warm start %s; output to %s\n", kt, pt, ppe_.warmStart() ? "on" : "off", opt_.outputDir));
+  if (opt_.divergenceRelaxation > 0)
+    PetscCall(PetscPrintf(comm_, "PPE divergence relaxation: tau %g s, relaxing %s\n", (double)opt_.divergenceRelaxation,
+                          res_ >= 0 ? "what every row left after the last projection" : "the divergence carried onto the moved cloud, on fluid rows"));
   if (filter_.active()) PetscCall(PetscPrintf(comm_, "Projection filter: u -= %g h^4 L(L u) after each projection%s\n", (double)filter_.strength(), filter_.wallBand() > 0 ? "; wall-normal component only near walls" : ""));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

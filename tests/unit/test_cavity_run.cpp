@@ -382,3 +382,53 @@ TEST(CavityRun, PredictorBalancePressureDoesNotDependOnTheStep)
   EXPECT_GT(glob[0], 0.1 * glob[1]) << "the projection's pressure carries a part that grows as 1/dt";
   EXPECT_LT(glob[2], 1e-6 * glob[3]) << "the predictor's pressure is the same at every step";
 }
+
+namespace {
+
+// Fluid velocities by gid after `steps` steps of the case with `extra`.
+PetscErrorCode VelocitiesAfter(const char *extra, PetscInt steps, std::map<PetscInt, std::array<double, 2>> *u)
+{
+  PetscFunctionBeginUser;
+  std::vector<double> state;
+  StepReport          last;
+  PetscCall(RunSteps(PETSC_COMM_WORLD, steps, &state, &last, extra));
+  for (size_t k = 0; k + 5 < state.size(); k += 6) (*u)[static_cast<PetscInt>(state[k])] = {state[k + 3], state[k + 4]};
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+double MaxDifference(const std::map<PetscInt, std::array<double, 2>> &a, const std::map<PetscInt, std::array<double, 2>> &b)
+{
+  double d = 0;
+  for (const auto &[gid, va] : a)
+    for (int c = 0; c < 2; ++c) d = std::max(d, std::abs(va[c] - b.at(gid)[c]));
+  return d;
+}
+
+} // namespace
+
+// On fixed particles the velocity form's steady state satisfies D u = dt (L - D G) p: the step
+// size is the strength of the constraint's regularisation next to the lid ends, and the flow
+// depends on it (docs/cavity_results.md, "The time-step dependence of the fixed particles"). With
+// -ppe_divergence_relaxation tau that strength is tau at any dt <= tau, so halving dt under
+// tau = the larger step must change the flow much less than halving it without. A first version
+// relaxed the re-sampled velocity's whole divergence, which leaves tau D((u.grad)u) in the
+// constraint instead, and does not settle at Re = 1000.
+TEST(CavityRun, DivergenceRelaxationMakesTheRemeshedSteadyStateIndependentOfTheStep)
+{
+  const char    *common = "-eulerian -eulerian_convection remesh -singular_subtraction -projection_filter 0 -t_end 100 -ppe_ksp_rtol 1e-10";
+  const PetscInt n      = 500;
+  char        a[256], b[256], c[256];
+  PetscSNPrintf(a, sizeof(a), "%s -dt 0.01", common);
+  PetscSNPrintf(b, sizeof(b), "%s -dt 0.005", common);
+  PetscSNPrintf(c, sizeof(c), "%s -dt 0.005 -ppe_divergence_relaxation 0.01", common);
+  std::map<PetscInt, std::array<double, 2>> ua, ub, uc;
+  ASSERT_EQ(VelocitiesAfter(a, n, &ua), 0);
+  ASSERT_EQ(VelocitiesAfter(b, 2 * n, &ub), 0);
+  ASSERT_EQ(VelocitiesAfter(c, 2 * n, &uc), 0);
+  int rank;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  if (rank != 0) return;
+  const double dab = MaxDifference(ua, ub), dac = MaxDifference(ua, uc);
+  std::printf("Re = 100, t = %.1f: max |u(dt = 0.01) - u(dt = 0.005)| %.3e, with tau = 0.01 at dt = 0.005 %.3e\n", n * 0.01, dab, dac);
+  EXPECT_LT(dac, 0.25 * dab);
+}

@@ -92,6 +92,27 @@ TEST(Restart, BalancePressureContinuedRunEqualsUninterruptedRun)
   EXPECT_GT(other, 1e-9) << "the other closure's run is another state, read without error";
 }
 
+// The remeshed step's relaxation reads what each PPE row left after the last projection: it is
+// written (`relaxed_divergence`), so the continued run ends where the uninterrupted one does; the
+// same run continued without it in the snapshot (its `divergence` read instead) does not.
+TEST(Restart, RelaxedDivergenceContinuedRunEqualsUninterruptedRun)
+{
+  const std::string   rel = "-eulerian -eulerian_convection remesh -singular_subtraction -ppe_divergence_relaxation 0.05 ";
+  std::vector<double> whole, continued, fromPlain;
+  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_whole", &whole), 0);
+  ASSERT_EQ(RunCase(rel + "-t_end 0.1 -output_dir test_restart_rel_split", nullptr), 0);
+  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_split -restart test_restart_rel_split", &continued), 0);
+  ASSERT_EQ(RunCase("-eulerian -eulerian_convection remesh -singular_subtraction -t_end 0.1 -output_dir test_restart_rel_plain", nullptr), 0);
+  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_plain -restart test_restart_rel_plain", &fromPlain), 0);
+  ASSERT_EQ(whole.size(), continued.size());
+  ASSERT_EQ(whole.size(), fromPlain.size());
+  double diff = 0, other = 0;
+  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k])), other = std::max(other, std::abs(whole[k] - fromPlain[k]));
+  PetscPrintf(PETSC_COMM_WORLD, "relaxed divergence: max |restarted - uninterrupted| at t = 0.2: %.3e; from a snapshot without the field: %.3e\n", diff, other);
+  EXPECT_LT(diff, 1e-9) << "positions, velocities, pressures";
+  EXPECT_GT(other, 1e-9) << "the unrelaxed run's snapshot is another state, read without error";
+}
+
 // The two-phase cavity: the solid fraction and the acceleration the drift reads come back from the
 // snapshot, so the continued run ends where the uninterrupted one does, solid fraction included.
 TEST(Restart, MixtureContinuedRunEqualsUninterruptedRun)

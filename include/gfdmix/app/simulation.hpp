@@ -32,6 +32,7 @@ struct RunOptions {
   PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
   PetscReal pressureIncrement = 0;       // theta: share of the previous pressure gradient in the predictor
   PetscReal divergenceRelaxation = 0;    // tau: fluid rows remove the divergence u^n carries in at the rate 1/max(tau, dt)
+  PetscReal relaxationCfl = 0;           // tau given as this many dx / U (the step of that CFL number), 0: tau as given
   PetscBool balancePredictor = PETSC_FALSE; // the wall balance reads the pressure of the predictor's change only
   PetscReal maxWallTime = 0;             // stop (with a snapshot) before this many seconds of wall time; 0: no limit
 };
@@ -93,6 +94,8 @@ private:
   void           ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op, bool bodyForce = true);
   void           relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud);
   void           carriedDivergence(const GfdOperators<Dim> &op, const double *ud, std::vector<double> &out);
+  const double  *ppeVelocity(const double *u, std::vector<double> &copy);
+  void           storeRowResidual(const GfdOperators<Dim> &op);
   PetscErrorCode solveBalancePressure(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
@@ -152,7 +155,7 @@ private:
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;
-  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1, phi_ = -1, pb_ = -1;
+  int                                   vel_ = -1, p_ = -1, normal_ = -1, div_ = -1, wallVel_ = -1, phi_ = -1, pb_ = -1, res_ = -1;
   // h_ is the largest smoothing length; on a graded cloud (field smoothing_length, hField_ >= 0)
   // each particle has its own and hMin_ is the smallest, which sets the time step.
   int                                   hField_ = -1;
