@@ -22,12 +22,13 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   const bool remesh            = withTerms && opt_.remesh;
   if (remesh) advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
   const std::vector<double> advecting = advect_;
-  // State of this rank: fluid velocities, then (with -pressure_increment) every owned pressure.
+  // State of this rank: fluid velocities, then (with -pressure_increment) every owned pressure,
+  // then (with the remeshed step's relaxation) what every owned row left after the projection.
   std::vector<PetscInt> fluid;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
     if (isFluid(ps_.kind[i])) fluid.push_back(i);
-  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 ? ps_.numOwned() : 0;
-  PetscInt       nmine = nu + np, offset = 0, total = 0;
+  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 ? ps_.numOwned() : 0, nr = res_ >= 0 ? ps_.numOwned() : 0;
+  PetscInt       nmine = nu + np + nr, offset = 0, total = 0;
   PetscCallMPI(MPI_Exscan(&nmine, &offset, 1, MPIU_INT, MPI_SUM, comm_));
   if (rank_ == 0) offset = 0;
   PetscCallMPI(MPI_Allreduce(&nmine, &total, 1, MPIU_INT, MPI_SUM, comm_));
@@ -38,9 +39,11 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
     std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
     std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
     if (phi_ >= 0) std::fill(ps_.field(phi_).v.begin(), ps_.field(phi_).v.end(), 0.0);
+    if (res_ >= 0) std::fill(ps_.field(res_).v.begin(), ps_.field(res_).v.end(), 0.0);
     const PetscInt local = k - offset;
     if (local >= 0 && local < nu) ps_.data(vel_)[fluid[local / Dim] * Dim + local % Dim] = 1.0;
-    else if (local >= nu && local < nmine) ps_.data(p_)[local - nu] = 1.0;
+    else if (local >= nu && local < nu + np) ps_.data(p_)[local - nu] = 1.0;
+    else if (local >= nu + np && local < nmine) ps_.data(res_)[local - nu - np] = 1.0;
     PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
     PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true)); // dummies are part of the linear map
     if (withTerms) PetscCall(predict(dt));
@@ -57,6 +60,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
     for (size_t a = 0; a < fluid.size(); ++a)
       for (int d = 0; d < Dim; ++d) col[offset + a * Dim + d] = ps_.data(vel_)[fluid[a] * Dim + d];
     for (PetscInt i = 0; i < np; ++i) col[offset + nu + i] = ps_.data(p_)[i];
+    for (PetscInt i = 0; i < nr; ++i) col[offset + nu + np + i] = ps_.data(res_)[i];
     PetscCallMPI(MPI_Allreduce(col.data(), colAll.data(), total, MPI_DOUBLE, MPI_SUM, comm_));
     std::copy(colAll.begin(), colAll.end(), M->begin() + static_cast<size_t>(k) * total);
   }

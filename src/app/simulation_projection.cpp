@@ -119,7 +119,7 @@ void Simulation<Dim>::relaxCarriedDivergence(PetscReal dt, const GfdOperators<Di
 template <int Dim>
 void Simulation<Dim>::storeRowResidual(const GfdOperators<Dim> &op)
 {
-  if (res_ < 0) return;
+  if (res_ < 0 || orth_.active()) return; // the orthogonal projections relax in their own solve
   const PetscInt n  = ps_.numOwned();
   const double  *ud = ppeVelocity(ps_.data(vel_), uppe_);
   double        *res = ps_.data(res_);

@@ -184,6 +184,14 @@ TEST(ProjectionSpectrum, FilteredRemeshedStepHybridRows) { CheckFiltered("-euler
 // move it: +2.1e-3 / +1.0e-3 at CFL 0.2 (with the wall-normal curvature, which alone gives +4.3e-4
 // with the velocity rows): run them with --gtest_also_run_disabled_tests.
 TEST(ProjectionSpectrum, RemeshedStepParticlesFromARun) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0", 150); }
+// The same step with the last projection's residual removed over tau = the CFL 0.2 step
+// (-ppe_divergence_relaxation; the residual is part of the frozen state). The projection's growth
+// per unit time no longer depends on dt (rho(P) - 1 = +1.0e-3 / +5.0e-4 at CFL 0.1 / 0.05, against
+// +2.0e-3 per step without), but the step stays unstable at Re = 1000: rho(S) - 1 = +2.5e-4 at
+// CFL 0.1 and +1.8e-3 at CFL 0.05 (without: +3.1e-4, +6.6e-4). The small-step growth is the
+// re-sampling's (above), not the projection's.
+TEST(DISABLED_ProjectionSpectrumRemeshed, RelaxedSmallTimeStep) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_divergence_relaxation 0.02", 150, 0.01); }
+TEST(DISABLED_ProjectionSpectrumRemeshed, RelaxedSmallerTimeStep) { CheckSet("-eulerian -eulerian_convection remesh -remesh_limit 0 -ppe_divergence_relaxation 0.02", 150, 0.005); }
 // Re-sampling fits other than the stored quadratic (-remesh_degree, -remesh_centre). A Taylor fit of
 // higher degree about the particle loses the quadratic's damping: rho(S) - 1 = +0.33 (cubic, a
 // flip-flop of the particle next to the downstream lid end) and +1.5e-2 (quartic, rows under the
