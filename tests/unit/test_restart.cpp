@@ -71,46 +71,42 @@ TEST(Restart, SnapshotOfAnotherCaseIsRefused)
   EXPECT_EQ(ierr, PETSC_ERR_FILE_UNEXPECTED);
 }
 
+// A run with `opts` continued from its own snapshot at t = 0.1 ends at t = 0.2 where the
+// uninterrupted run does; continued from a snapshot of `other` (written without the field that
+// `opts` reads, which falls back to another dataset) it is read without error and ends elsewhere.
+static void CheckContinuedRunWithAField(const std::string &opts, const std::string &other, const std::string &tag)
+{
+  const std::string   dir = "test_restart_" + tag;
+  std::vector<double> whole, continued, fromOther;
+  ASSERT_EQ(RunCase(opts + " -t_end 0.2 -output_dir " + dir + "_whole", &whole), 0);
+  ASSERT_EQ(RunCase(opts + " -t_end 0.1 -output_dir " + dir + "_split", nullptr), 0);
+  ASSERT_EQ(RunCase(opts + " -t_end 0.2 -output_dir " + dir + "_split -restart " + dir + "_split", &continued), 0);
+  ASSERT_EQ(RunCase(other + " -t_end 0.1 -output_dir " + dir + "_other", nullptr), 0);
+  ASSERT_EQ(RunCase(opts + " -t_end 0.2 -output_dir " + dir + "_other -restart " + dir + "_other", &fromOther), 0);
+  ASSERT_EQ(whole.size(), continued.size());
+  ASSERT_EQ(whole.size(), fromOther.size());
+  double diff = 0, away = 0;
+  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k])), away = std::max(away, std::abs(whole[k] - fromOther[k]));
+  PetscPrintf(PETSC_COMM_WORLD, "%s: max |restarted - uninterrupted| at t = 0.2: %.3e; from a snapshot of [%s]: %.3e\n", tag.c_str(), diff, other.c_str(), away);
+  EXPECT_LT(diff, 1e-9) << "positions, velocities, pressures";
+  EXPECT_GT(away, 1e-9) << "the other run is another state, read without error";
+}
+
 // -dummy_tangential_curvature_pressure predictor: the next step's dummies read the field
 // balance_pressure, which the snapshot holds; a snapshot written without it (another wall closure)
 // continues from its pressure instead.
 TEST(Restart, BalancePressureContinuedRunEqualsUninterruptedRun)
 {
-  const std::string   bal = "-eulerian -eulerian_convection remesh -dummy_tangential_curvature_source pressure -dummy_tangential_curvature_pressure predictor ";
-  std::vector<double> whole, continued, fromOther;
-  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_whole", &whole), 0);
-  ASSERT_EQ(RunCase(bal + "-t_end 0.1 -output_dir test_restart_bal_split", nullptr), 0);
-  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_split -restart test_restart_bal_split", &continued), 0);
-  ASSERT_EQ(RunCase("-eulerian -eulerian_convection remesh -dummy_tangential_curvature_source pressure -t_end 0.1 -output_dir test_restart_bal_full", nullptr), 0);
-  ASSERT_EQ(RunCase(bal + "-t_end 0.2 -output_dir test_restart_bal_full -restart test_restart_bal_full", &fromOther), 0);
-  ASSERT_EQ(whole.size(), continued.size());
-  ASSERT_EQ(whole.size(), fromOther.size());
-  double diff = 0, other = 0;
-  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k])), other = std::max(other, std::abs(whole[k] - fromOther[k]));
-  PetscPrintf(PETSC_COMM_WORLD, "balance pressure: max |restarted - uninterrupted| at t = 0.2: %.3e; from a snapshot of the full pressure's closure: %.3e\n", diff, other);
-  EXPECT_LT(diff, 1e-9) << "positions, velocities, pressures";
-  EXPECT_GT(other, 1e-9) << "the other closure's run is another state, read without error";
+  const std::string full = "-eulerian -eulerian_convection remesh -dummy_tangential_curvature_source pressure";
+  CheckContinuedRunWithAField(full + " -dummy_tangential_curvature_pressure predictor", full, "bal");
 }
 
 // The remeshed step's relaxation reads what each PPE row left after the last projection: it is
-// written (`relaxed_divergence`), so the continued run ends where the uninterrupted one does; the
-// same run continued without it in the snapshot (its `divergence` read instead) does not.
+// written (`relaxed_divergence`); a snapshot of the unrelaxed run continues from its `divergence`.
 TEST(Restart, RelaxedDivergenceContinuedRunEqualsUninterruptedRun)
 {
-  const std::string   rel = "-eulerian -eulerian_convection remesh -singular_subtraction -ppe_divergence_relaxation 0.05 ";
-  std::vector<double> whole, continued, fromPlain;
-  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_whole", &whole), 0);
-  ASSERT_EQ(RunCase(rel + "-t_end 0.1 -output_dir test_restart_rel_split", nullptr), 0);
-  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_split -restart test_restart_rel_split", &continued), 0);
-  ASSERT_EQ(RunCase("-eulerian -eulerian_convection remesh -singular_subtraction -t_end 0.1 -output_dir test_restart_rel_plain", nullptr), 0);
-  ASSERT_EQ(RunCase(rel + "-t_end 0.2 -output_dir test_restart_rel_plain -restart test_restart_rel_plain", &fromPlain), 0);
-  ASSERT_EQ(whole.size(), continued.size());
-  ASSERT_EQ(whole.size(), fromPlain.size());
-  double diff = 0, other = 0;
-  for (size_t k = 0; k < whole.size(); ++k) diff = std::max(diff, std::abs(whole[k] - continued[k])), other = std::max(other, std::abs(whole[k] - fromPlain[k]));
-  PetscPrintf(PETSC_COMM_WORLD, "relaxed divergence: max |restarted - uninterrupted| at t = 0.2: %.3e; from a snapshot without the field: %.3e\n", diff, other);
-  EXPECT_LT(diff, 1e-9) << "positions, velocities, pressures";
-  EXPECT_GT(other, 1e-9) << "the unrelaxed run's snapshot is another state, read without error";
+  const std::string plain = "-eulerian -eulerian_convection remesh -singular_subtraction";
+  CheckContinuedRunWithAField(plain + " -ppe_divergence_relaxation 0.05", plain, "rel");
 }
 
 // The two-phase cavity: the solid fraction and the acceleration the drift reads come back from the
