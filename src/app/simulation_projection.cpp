@@ -49,13 +49,13 @@ void Simulation<Dim>::ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op
   const double *ud = ppeVelocity(ustar_.data(), uppe_);
   op.divergence(ud, rhs_.data());
   if (opt_.wallRhs != 1) op.divergence(ud, work_.data(), true); // the velocity form, where rows keep it
-  if (opt_.wallRhs > 0) {
-    uppe_.assign(ustar_.begin(), ustar_.end());
-    for (size_t k = 0; k < uppe_.size(); ++k) uppe_[k] -= ps_.data(vel_)[k];
+  if (opt_.wallRhs > 0) { // into increment_: ud may be uppe_, which the relaxation reads below
+    increment_.assign(ustar_.begin(), ustar_.end());
+    for (size_t k = 0; k < increment_.size(); ++k) increment_[k] -= ps_.data(vel_)[k];
     tau_.resize(n);
-    op.divergence(uppe_.data(), tau_.data(), true);
+    op.divergence(increment_.data(), tau_.data(), true);
     for (PetscInt i = 0; i < n; ++i)
-      if (!jumpRow_[i]) work_[i] = tau_[i];
+      if (!wallRowKeepsVelocityForm(i)) work_[i] = tau_[i];
   }
   const Point<Dim> g = homogeneous_ || !bodyForce ? Point<Dim>::Zero() : gravity_; // -pressure_increment with gravity is refused
   for (PetscInt i = 0; i < n; ++i) {
@@ -128,10 +128,9 @@ void Simulation<Dim>::storeRowResidual(const GfdOperators<Dim> &op)
   op.divergence(ud, work_.data());
   op.divergence(ud, tau_.data(), true);
   for (PetscInt i = 0; i < n; ++i) {
-    const bool velocityForm = opt_.wallRhs == 0 || (opt_.wallRhs == 2 && jumpRow_[i]);
     if (!ppe_.laplacianRow(ps_, i)) res[i] = 0;
     else if (isFluid(ps_.kind[i])) res[i] = work_[i] - (corner_.active() && !homogeneous_ ? corner_.divergence()[i] : 0.0);
-    else res[i] = velocityForm ? tau_[i] : 0.0;
+    else res[i] = wallRowKeepsVelocityForm(i) ? tau_[i] : 0.0;
   }
 }
 
@@ -163,12 +162,12 @@ PetscErrorCode Simulation<Dim>::solveBalancePressure(PetscReal dt, const GfdOper
   if (pb_ < 0) PetscFunctionReturn(PETSC_SUCCESS);
   const PetscInt n = ps_.numOwned();
   const double  *u = ps_.data(vel_);
-  balanceInc_.resize(ps_.numTotal() * Dim);
-  for (size_t k = 0; k < balanceInc_.size(); ++k) balanceInc_[k] = ustar_[k] - u[k];
+  increment_.resize(ps_.numTotal() * Dim);
+  for (size_t k = 0; k < increment_.size(); ++k) increment_[k] = ustar_[k] - u[k];
   balanceRhs_.resize(n);
   tau_.resize(n);
-  op.divergence(balanceInc_.data(), balanceRhs_.data());
-  op.divergence(balanceInc_.data(), tau_.data(), true);
+  op.divergence(increment_.data(), balanceRhs_.data());
+  op.divergence(increment_.data(), tau_.data(), true);
   // The corner flow's share, removed from the fluid rows of rhs_, is not in u* - u; the wall-normal
   // rows (no fluid particle has one) keep rhs_ as it is.
   for (PetscInt i = 0; i < n; ++i)

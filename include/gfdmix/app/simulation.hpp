@@ -91,6 +91,8 @@ private:
   PetscErrorCode projectAgain(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode subtractOldPressureGradient(PetscReal dt);
   void           markWallJumpRows();
+  // A wall row of the PPE takes the velocity form of its source (not the increment u* - u).
+  bool           wallRowKeepsVelocityForm(PetscInt i) const { return opt_.wallRhs == 0 || jumpRow_[i]; }
   void           ppeRightHandSide(PetscReal dt, const GfdOperators<Dim> &op, bool bodyForce = true);
   void           relaxCarriedDivergence(PetscReal dt, const GfdOperators<Dim> &op, const double *ud);
   void           carriedDivergence(const GfdOperators<Dim> &op, const double *ud, std::vector<double> &out);
@@ -171,7 +173,7 @@ private:
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_, filterWall_, balanceInc_, balanceRhs_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_, filterWall_, increment_, balanceRhs_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;
