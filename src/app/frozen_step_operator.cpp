@@ -12,22 +12,22 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof)
 {
   PetscFunctionBeginUser;
-  PetscCheck(!mirror_.balanceFromPressure(), comm_, PETSC_ERR_SUP,
-             "-dummy_tangential_curvature_source pressure makes the dummies depend on the last pressure, which the frozen step's state (the velocity) does not hold; use -dummy_tangential_curvature_source fit");
   xBuilt_.clear(); // force a rebuild so the lists match the current positions
   PetscCall(updateNeighbours());
   PetscCall(buildStencils());
   const ParticleSet<Dim> saved = ps_;
   homogeneous_                 = true;
+  mirror_.setFrozen(true);
   const bool remesh            = withTerms && opt_.remesh;
   if (remesh) advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
   const std::vector<double> advecting = advect_;
-  // State of this rank: fluid velocities, then (with -pressure_increment) every owned pressure,
+  // State of this rank: fluid velocities, then (with -pressure_increment, or with dummies that read
+  // the last pressure: -dummy_tangential_curvature_source pressure) every owned pressure,
   // then (with the remeshed step's relaxation) what every owned row left after the projection.
   std::vector<PetscInt> fluid;
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
     if (isFluid(ps_.kind[i])) fluid.push_back(i);
-  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 ? ps_.numOwned() : 0, nr = res_ >= 0 ? ps_.numOwned() : 0;
+  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 || mirror_.balanceFromPressure() ? ps_.numOwned() : 0, nr = res_ >= 0 ? ps_.numOwned() : 0;
   PetscInt       nmine = nu + np + nr, offset = 0, total = 0;
   PetscCallMPI(MPI_Exscan(&nmine, &offset, 1, MPIU_INT, MPI_SUM, comm_));
   if (rank_ == 0) offset = 0;
@@ -66,6 +66,7 @@ PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms,
   }
   ps_          = saved;
   homogeneous_ = false;
+  mirror_.setFrozen(false);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -95,6 +95,7 @@ PetscErrorCode WallMirror<Dim>::setUp(MPI_Comm comm, const Scene<Dim> &scene, Pa
   PetscCallMPI(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm));
   const PetscInt nd = static_cast<PetscInt>(all.size()) / (Dim + 2);
   xm_.resize(nd);
+  clipSide_.assign(static_cast<size_t>(nd) * Dim, 0);
   hm_.resize(nd);
   slot_.clear();
   for (PetscInt s = 0; s < nd; ++s) {
@@ -169,7 +170,7 @@ template <int Dim>
 PetscErrorCode WallMirror<Dim>::apply(ParticleSet<Dim> &ps, Halo<Dim> &halo, double *u, bool homogeneous) const
 {
   PetscFunctionBeginUser;
-  const bool balance = fromPressure_ && !homogeneous;
+  const bool balance = fromPressure_ && (!homogeneous || frozen_);
   PetscCheck(!balance || pressure_ >= 0, comm_, PETSC_ERR_ORDER, "-dummy_tangential_curvature_source pressure needs the pressure field (setMomentumBalance)");
   PetscCall(extend(ps, halo, u, homogeneous ? nullptr : ps.data(wallVel_), balance ? ps.data(pressure_) : nullptr));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -222,8 +223,14 @@ PetscErrorCode WallMirror<Dim>::extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, do
       if (p && d != n && clip_ > 0) {
         // a layer thinner than the dummy's depth is no quadratic there: bound the added curvature
         // by the velocity difference the plain mirror carries across the wall
-        const double lim = clip_ * std::abs(f[d] - (uw ? uw[i * Dim + d] : 0.0));
-        add              = std::clamp(add, -lim, lim);
+        const double diff = f[d] - (uw ? uw[i * Dim + d] : 0.0), lim = clip_ * std::abs(diff);
+        signed char &side = clipSide_[static_cast<size_t>(s) * Dim + d];
+        if (frozen_) add = side ? side * clip_ * diff : add;
+        else {
+          const signed char sign = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
+          side                   = add > lim ? sign : (add < -lim ? static_cast<signed char>(-sign) : 0);
+          add                    = std::clamp(add, -lim, lim);
+        }
       }
       u[i * Dim + d] += add;
     }

@@ -310,3 +310,34 @@ TEST(ProjectionSpectrum, SymmetricProjectionVariantsJitteredCloud)
 // +2.2e-3 with a band of 2 h): next to a disordered wall the tangential velocities carry growing
 // modes too. Asserted for the fixed lattice at the smallest of those time steps.
 TEST(ProjectionSpectrum, FilterWallBandRemeshedStepSmallTimeStep) { CheckFiltered("-projection_filter_wall_band 1 -eulerian -eulerian_convection remesh -remesh_limit 0", 150, 0.005); }
+// The remeshed step whose dummies carry the tangential curvature from the wall's momentum balance,
+// nu u_t,nn = dp/dt with the last pressure (-dummy_tangential_curvature_source pressure, the fixed
+// case files' wall closure): the pressure is then part of the frozen state, and the clip of that
+// curvature enters as its Jacobian in the state the step is linearised about (clipped dummies
+// follow the plain mirror's velocity difference). A contraction at Re = 100 (rho(S) - 1 = -1.6e-2,
+// particles of a run at dx = 0.1). At Re = 1000 it is not: the clip is active at about half of the
+// dummies there, and the growth depends on which (dx = 0.1: -1.5e-3 after 150 steps of the run,
+// +0.14 after 150 steps with -ppe_divergence_relaxation_cfl 0.2, where 51 instead of 56 dummies
+// are clipped; the case file's whole configuration at dx = 0.05: +6.1e-3, +8.4e-2 with the clip
+// left out, against -2.0e-3 with the plain mirror). DISABLED_ProjectionSpectrumWallBalance measures
+// those (docs/cavity_results.md, "Two stabilisations of the pressure's fluctuation only").
+TEST(ProjectionSpectrum, WallBalanceRemeshedStepRe100)
+{
+  const Radii r = Measure("-scene cavity -dx 0.1 -re 100 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0", 150, 0.02);
+  EXPECT_LE(r.S, 1 + 1e-9);
+}
+TEST(DISABLED_ProjectionSpectrumWallBalance, Re1000)
+{
+  const std::string o = "-scene cavity -dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0";
+  Measure(o.c_str(), 150, 0.02);
+  Measure((o + " -ppe_divergence_relaxation_cfl 0.2").c_str(), 150, 0.02);
+}
+TEST(DISABLED_ProjectionSpectrumWallBalance, FixedCaseFileCoarse)
+{
+  for (const char *re : {"-re 1000", "-re 100"})
+    Measure((std::string("-scene cavity -dx 0.05 ") + re +
+             " -eulerian -eulerian_convection remesh -remesh_limit 0 -singular_subtraction -singular_radius 0.2 -singular_taper 0.45"
+             " -dummy_tangential_curvature_source pressure -projection_filter 0 -ppe_divergence_relaxation_cfl 0.2")
+                .c_str(),
+            150, 0.01);
+}

@@ -63,6 +63,10 @@ public:
   // (single phase); only apply() on the velocity with its wall values uses them.
   void setMomentumBalance(int pressureField, PetscReal nu) { pressure_ = pressureField, nu_ = nu; }
   bool balanceFromPressure() const { return fromPressure_; } // implies tangential_
+  // The frozen step's linear map (pressure in its state): the balance applies with the walls at rest
+  // too, and the clip as it acted in the last application before (its Jacobian there: a clipped
+  // curvature follows the plain mirror's velocity difference, an unclipped one the balance).
+  void setFrozen(bool on) { frozen_ = on; }
   bool mirrored() const { return mirror_; }
   bool mirroredInPpe() const { return mirror_ && ppe_; }
 
@@ -85,6 +89,8 @@ private:
   PetscBool                              curvature_ = PETSC_FALSE; // -dummy_normal_curvature
   PetscBool                              tangential_ = PETSC_FALSE; // -dummy_tangential_curvature
   bool                                   fromPressure_ = false; // ... _source pressure
+  bool                                   frozen_ = false;       // setFrozen
+  mutable std::vector<signed char>       clipSide_;             // by slot and axis: 0 unclipped, else add = side K (u_m - u_w)
   PetscReal                              cornerRadius_ = 0.1;   // ... _corner
   PetscReal                              clip_ = 1;             // ... _clip
   PetscBool                              cornerFit_ = PETSC_FALSE; // ... _corner_fit
