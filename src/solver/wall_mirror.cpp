@@ -223,10 +223,12 @@ PetscErrorCode WallMirror<Dim>::extend(ParticleSet<Dim> &ps, Halo<Dim> &halo, do
       if (p && d != n && clip_ > 0) {
         // a layer thinner than the dummy's depth is no quadratic there: bound the added curvature
         // by the velocity difference the plain mirror carries across the wall
-        const double diff = f[d] - (uw ? uw[i * Dim + d] : 0.0), lim = clip_ * std::abs(diff);
+        const double diff = f[d] - (uw ? uw[i * Dim + d] : 0.0);
         signed char &side = clipSide_[static_cast<size_t>(s) * Dim + d];
-        if (frozen_) add = side ? side * clip_ * diff : add;
-        else {
+        if (frozen_) {
+          if (side) add = side * clip_ * diff;
+        } else {
+          const double      lim  = clip_ * std::abs(diff);
           const signed char sign = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
           side                   = add > lim ? sign : (add < -lim ? static_cast<signed char>(-sign) : 0);
           add                    = std::clamp(add, -lim, lim);
