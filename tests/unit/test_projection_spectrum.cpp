@@ -313,31 +313,40 @@ TEST(ProjectionSpectrum, FilterWallBandRemeshedStepSmallTimeStep) { CheckFiltere
 // The remeshed step whose dummies carry the tangential curvature from the wall's momentum balance,
 // nu u_t,nn = dp/dt with the last pressure (-dummy_tangential_curvature_source pressure, the fixed
 // case files' wall closure): the pressure is then part of the frozen state, and the clip of that
-// curvature enters as its Jacobian in the state the step is linearised about (clipped dummies
-// follow the plain mirror's velocity difference). A contraction at Re = 100 (rho(S) - 1 = -1.6e-2,
-// particles of a run at dx = 0.1). At Re = 1000 it is not: the clip is active at about half of the
-// dummies there, and the growth depends on which (dx = 0.1: -1.5e-3 after 150 steps of the run,
-// +0.14 after 150 steps with -ppe_divergence_relaxation_cfl 0.2, where 51 instead of 56 dummies
-// are clipped; the case file's whole configuration at dx = 0.05: +6.1e-3, +8.4e-2 with the clip
-// left out, against -2.0e-3 with the plain mirror). DISABLED_ProjectionSpectrumWallBalance measures
-// those (docs/cavity_results.md, "Two stabilisations of the pressure's fluctuation only").
-TEST(ProjectionSpectrum, WallBalanceRemeshedStepRe100)
+// curvature enters as its Jacobian in the state the step is linearised about (a clipped dummy
+// follows K times the plain mirror's velocity difference). With the default bound K = 0.5 a
+// contraction at Re = 100 and 1000 (particles of a run at dx = 0.1: -1.6e-2; -1.2e-3, and -2.3e-3
+// with -ppe_divergence_relaxation_cfl 0.2). With K = 1 it grows at Re = 1000 (-1.5e-3 and +0.14 at
+// dx = 0.1; the case file's configuration at dx = 0.05: +6.1e-3 after 150 steps, +3.9e-2 after 4000,
+// against -2.0e-3 and -6.8e-4 with K = 0.5): a dummy held at K = 1 carries the wall velocity on one
+// side of the clip and twice the mirror's difference on the other. DISABLED_ProjectionSpectrumWallBalance
+// measures those (docs/cavity_results.md, "The wall balance's clip halved").
+void CheckWallBalance(const char *re, const char *extra)
 {
-  const Radii r = Measure("-scene cavity -dx 0.1 -re 100 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0", 150, 0.02);
-  EXPECT_LE(r.S, 1 + 1e-9);
+  const std::string o = std::string("-scene cavity -dx 0.1 ") + re + " -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0 " + extra;
+  const Radii       r = Measure(o.c_str(), 150, 0.02);
+  EXPECT_LE(r.S, 1 + 1e-9) << o;
 }
-TEST(DISABLED_ProjectionSpectrumWallBalance, Re1000)
+TEST(ProjectionSpectrum, WallBalanceRemeshedStepRe100) { CheckWallBalance("-re 100", ""); }
+TEST(ProjectionSpectrum, WallBalanceRemeshedStepRe1000)
 {
-  const std::string o = "-scene cavity -dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0";
+  CheckWallBalance("-re 1000", "");
+  CheckWallBalance("-re 1000", "-ppe_divergence_relaxation_cfl 0.2");
+}
+// The previous bound, K = 1, and the case file's configuration at dx = 0.05 (1 rank: 4.5 min).
+TEST(DISABLED_ProjectionSpectrumWallBalance, ClipOneRe1000)
+{
+  const std::string o = "-scene cavity -dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0 -dummy_tangential_curvature_clip 1";
   Measure(o.c_str(), 150, 0.02);
   Measure((o + " -ppe_divergence_relaxation_cfl 0.2").c_str(), 150, 0.02);
 }
 TEST(DISABLED_ProjectionSpectrumWallBalance, FixedCaseFileCoarse)
 {
-  for (const char *re : {"-re 1000", "-re 100"})
-    Measure((std::string("-scene cavity -dx 0.05 ") + re +
-             " -eulerian -eulerian_convection remesh -remesh_limit 0 -singular_subtraction -singular_radius 0.2 -singular_taper 0.45"
-             " -dummy_tangential_curvature_source pressure -projection_filter 0 -ppe_divergence_relaxation_cfl 0.2")
-                .c_str(),
-            150, 0.01);
+  const std::string o = "-scene cavity -dx 0.05 -eulerian -eulerian_convection remesh -remesh_limit 0 -singular_subtraction -singular_radius 0.2 -singular_taper 0.45"
+                        " -dummy_tangential_curvature_source pressure -projection_filter 0 -ppe_divergence_relaxation_cfl 0.2";
+  for (const char *k : {"0.5", "1"}) {
+    Measure((o + " -re 1000 -dummy_tangential_curvature_clip " + k).c_str(), 150, 0.01);
+    Measure((o + " -re 1000 -dummy_tangential_curvature_clip " + k).c_str(), 4000, 0.01);
+  }
+  Measure((o + " -re 100").c_str(), 150, 0.01);
 }

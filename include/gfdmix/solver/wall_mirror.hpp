@@ -92,7 +92,7 @@ private:
   bool                                   frozen_ = false;       // setFrozen
   mutable std::vector<signed char>       clipSide_;             // by slot and axis: 0 unclipped, else add = side K (u_m - u_w)
   PetscReal                              cornerRadius_ = 0.1;   // ... _corner
-  PetscReal                              clip_ = 1;             // ... _clip
+  PetscReal                              clip_ = 0.5;           // ... _clip; 1 grows in the frozen probe at Re = 1000
   PetscBool                              cornerFit_ = PETSC_FALSE; // ... _corner_fit
   Box<Dim>                               region_;
   std::vector<double>                    taper_;  // the pressure source's corner weight, by slot
