@@ -333,7 +333,7 @@ TEST(ProjectionSpectrum, WallBalanceRemeshedStepRe1000)
   CheckWallBalance("-re 1000", "");
   CheckWallBalance("-re 1000", "-ppe_divergence_relaxation_cfl 0.2");
 }
-// The previous bound, K = 1, and the case file's configuration at dx = 0.05 (1 rank: 4.5 min).
+// The previous bound, K = 1, and the case file's configuration at dx = 0.05 (1 rank: 13.5 min).
 TEST(DISABLED_ProjectionSpectrumWallBalance, ClipOneRe1000)
 {
   const std::string o = "-scene cavity -dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0 -dummy_tangential_curvature_clip 1";
