@@ -11,6 +11,7 @@ include(cmake/Dependencies.cmake)
 add_library(gfdmix_core
   src/core/options.cpp
   src/core/log_events.cpp
+  src/core/arnoldi.cpp
   src/particles/particle_set.cpp
   src/parallel/decomposition.cpp
   src/parallel/exchange.cpp
@@ -50,6 +51,7 @@ add_library(gfdmix_core
   src/app/simulation_projection.cpp
   src/app/simulation_diagnostics.cpp
   src/app/frozen_step_operator.cpp
+  src/app/frozen_spectrum.cpp
 )
 target_include_directories(gfdmix_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(gfdmix_core PUBLIC cxx_std_17)

@@ -40,6 +40,7 @@ gfdmix_add_test(NAME graded_cloud SOURCES unit/test_graded_cloud.cpp RANKS 1 2 L
 gfdmix_add_test(NAME wall_divergence SOURCES unit/test_wall_divergence.cpp RANKS 1 2 LABELS numerics)
 gfdmix_add_test(NAME ppe_manufactured SOURCES unit/test_ppe_manufactured.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
 gfdmix_add_test(NAME projection_spectrum SOURCES unit/test_projection_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 900)
+gfdmix_add_test(NAME frozen_spectrum SOURCES unit/test_frozen_spectrum.cpp RANKS 1 2 LABELS numerics TIMEOUT 300)
 gfdmix_add_test(NAME stokes_decay SOURCES unit/test_stokes_decay.cpp RANKS 1 2 LABELS numerics TIMEOUT 600)
 gfdmix_add_test(NAME projection_constructions SOURCES unit/test_projection_constructions.cpp RANKS 1 LABELS numerics TIMEOUT 600)
 gfdmix_add_test(NAME mixture SOURCES unit/test_mixture.cpp RANKS 1 2 LABELS numerics)

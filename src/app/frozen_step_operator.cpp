@@ -8,65 +8,109 @@
 
 namespace gfdmix {
 
+// Freezes the particles and the advecting velocity at the current state and lays out the probe's
+// state vector: this rank's fluid velocities, then (with -pressure_increment, or with dummies that
+// read the last pressure: -dummy_tangential_curvature_source pressure) every owned pressure, then
+// (with the remeshed step's relaxation) what every owned row left after the projection.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::frozenStepBegin(PetscReal dt, bool withTerms, PetscInt *ndof)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(!frozen_.active, comm_, PETSC_ERR_ORDER, "frozenStepBegin called twice without frozenStepEnd");
+  xBuilt_.clear(); // force a rebuild so the lists match the current positions
+  PetscCall(updateNeighbours());
+  PetscCall(buildStencils());
+  FrozenProbe &f = frozen_;
+  f.saved        = ps_;
+  homogeneous_   = true;
+  mirror_.setFrozen(true);
+  f.dt     = dt;
+  f.terms  = withTerms;
+  f.remesh = withTerms && opt_.remesh;
+  if (f.remesh) advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
+  f.advecting = advect_;
+  f.fluid.clear();
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
+    if (isFluid(ps_.kind[i])) f.fluid.push_back(i);
+  f.nu = static_cast<PetscInt>(f.fluid.size()) * Dim;
+  f.np = phi_ >= 0 || mirror_.balanceFromPressure() ? ps_.numOwned() : 0;
+  f.nr = res_ >= 0 ? ps_.numOwned() : 0;
+  PetscInt nmine = f.nu + f.np + f.nr;
+  f.offset       = 0;
+  PetscCallMPI(MPI_Exscan(&nmine, &f.offset, 1, MPIU_INT, MPI_SUM, comm_));
+  if (rank_ == 0) f.offset = 0;
+  PetscCallMPI(MPI_Allreduce(&nmine, &f.total, 1, MPIU_INT, MPI_SUM, comm_));
+  f.col.assign(f.total, 0.0);
+  f.active = true;
+  *ndof    = f.total;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// y = S x (or P x) for a state vector held alike by every rank. Collective.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::frozenStepApply(const double *x, double *y)
+{
+  PetscFunctionBeginUser;
+  FrozenProbe &f = frozen_;
+  PetscCheck(f.active, comm_, PETSC_ERR_ORDER, "frozenStepApply needs frozenStepBegin first");
+  std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
+  std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
+  if (phi_ >= 0) std::fill(ps_.field(phi_).v.begin(), ps_.field(phi_).v.end(), 0.0);
+  if (res_ >= 0) std::fill(ps_.field(res_).v.begin(), ps_.field(res_).v.end(), 0.0);
+  const double *mine = x + f.offset;
+  for (size_t a = 0; a < f.fluid.size(); ++a)
+    for (int d = 0; d < Dim; ++d) ps_.data(vel_)[f.fluid[a] * Dim + d] = mine[a * Dim + d];
+  for (PetscInt i = 0; i < f.np; ++i) ps_.data(p_)[i] = mine[f.nu + i];
+  for (PetscInt i = 0; i < f.nr; ++i) ps_.data(res_)[i] = mine[f.nu + f.np + i];
+  PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
+  PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true)); // dummies are part of the linear map
+  if (f.terms) PetscCall(predict(f.dt));
+  else {
+    ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
+    PetscCall(subtractOldPressureGradient(f.dt));
+  }
+  PetscCall(project(f.dt));
+  if (f.remesh) {
+    PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true));
+    PetscCall(RemeshVelocity(ps_, st_, f.dt, false, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), f.advecting.data(), shift_, work_));
+  }
+  std::fill(f.col.begin(), f.col.end(), 0.0);
+  double *out = f.col.data() + f.offset;
+  for (size_t a = 0; a < f.fluid.size(); ++a)
+    for (int d = 0; d < Dim; ++d) out[a * Dim + d] = ps_.data(vel_)[f.fluid[a] * Dim + d];
+  for (PetscInt i = 0; i < f.np; ++i) out[f.nu + i] = ps_.data(p_)[i];
+  for (PetscInt i = 0; i < f.nr; ++i) out[f.nu + f.np + i] = ps_.data(res_)[i];
+  PetscCallMPI(MPI_Allreduce(f.col.data(), y, f.total, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Restores the state frozenStepBegin found.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::frozenStepEnd()
+{
+  PetscFunctionBeginUser;
+  PetscCheck(frozen_.active, comm_, PETSC_ERR_ORDER, "frozenStepEnd without frozenStepBegin");
+  ps_          = frozen_.saved;
+  homogeneous_ = false;
+  mirror_.setFrozen(false);
+  frozen_ = FrozenProbe{};
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 template <int Dim>
 PetscErrorCode Simulation<Dim>::frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof)
 {
   PetscFunctionBeginUser;
-  xBuilt_.clear(); // force a rebuild so the lists match the current positions
-  PetscCall(updateNeighbours());
-  PetscCall(buildStencils());
-  const ParticleSet<Dim> saved = ps_;
-  homogeneous_                 = true;
-  mirror_.setFrozen(true);
-  const bool remesh            = withTerms && opt_.remesh;
-  if (remesh) advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
-  const std::vector<double> advecting = advect_;
-  // State of this rank: fluid velocities, then (with -pressure_increment, or with dummies that read
-  // the last pressure: -dummy_tangential_curvature_source pressure) every owned pressure,
-  // then (with the remeshed step's relaxation) what every owned row left after the projection.
-  std::vector<PetscInt> fluid;
-  for (PetscInt i = 0; i < ps_.numOwned(); ++i)
-    if (isFluid(ps_.kind[i])) fluid.push_back(i);
-  const PetscInt nu = static_cast<PetscInt>(fluid.size()) * Dim, np = phi_ >= 0 || mirror_.balanceFromPressure() ? ps_.numOwned() : 0, nr = res_ >= 0 ? ps_.numOwned() : 0;
-  PetscInt       nmine = nu + np + nr, offset = 0, total = 0;
-  PetscCallMPI(MPI_Exscan(&nmine, &offset, 1, MPIU_INT, MPI_SUM, comm_));
-  if (rank_ == 0) offset = 0;
-  PetscCallMPI(MPI_Allreduce(&nmine, &total, 1, MPIU_INT, MPI_SUM, comm_));
-  *ndof = total;
+  PetscCall(frozenStepBegin(dt, withTerms, ndof));
+  const PetscInt total = *ndof;
   M->assign(static_cast<size_t>(total) * total, 0.0);
-  std::vector<double> col(total), colAll(total);
+  std::vector<double> unit(total, 0.0);
   for (PetscInt k = 0; k < total; ++k) {
-    std::fill(ps_.field(vel_).v.begin(), ps_.field(vel_).v.end(), 0.0);
-    std::fill(ps_.field(p_).v.begin(), ps_.field(p_).v.end(), 0.0);
-    if (phi_ >= 0) std::fill(ps_.field(phi_).v.begin(), ps_.field(phi_).v.end(), 0.0);
-    if (res_ >= 0) std::fill(ps_.field(res_).v.begin(), ps_.field(res_).v.end(), 0.0);
-    const PetscInt local = k - offset;
-    if (local >= 0 && local < nu) ps_.data(vel_)[fluid[local / Dim] * Dim + local % Dim] = 1.0;
-    else if (local >= nu && local < nu + np) ps_.data(p_)[local - nu] = 1.0;
-    else if (local >= nu + np && local < nmine) ps_.data(res_)[local - nu - np] = 1.0;
-    PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
-    PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true)); // dummies are part of the linear map
-    if (withTerms) PetscCall(predict(dt));
-    else {
-      ustar_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numTotal() * Dim);
-      PetscCall(subtractOldPressureGradient(dt));
-    }
-    PetscCall(project(dt));
-    if (remesh) {
-      PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true));
-      PetscCall(RemeshVelocity(ps_, st_, dt, false, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting.data(), shift_, work_));
-    }
-    std::fill(col.begin(), col.end(), 0.0);
-    for (size_t a = 0; a < fluid.size(); ++a)
-      for (int d = 0; d < Dim; ++d) col[offset + a * Dim + d] = ps_.data(vel_)[fluid[a] * Dim + d];
-    for (PetscInt i = 0; i < np; ++i) col[offset + nu + i] = ps_.data(p_)[i];
-    for (PetscInt i = 0; i < nr; ++i) col[offset + nu + np + i] = ps_.data(res_)[i];
-    PetscCallMPI(MPI_Allreduce(col.data(), colAll.data(), total, MPI_DOUBLE, MPI_SUM, comm_));
-    std::copy(colAll.begin(), colAll.end(), M->begin() + static_cast<size_t>(k) * total);
+    unit[k] = 1.0;
+    PetscCall(frozenStepApply(unit.data(), M->data() + static_cast<size_t>(k) * total));
+    unit[k] = 0.0;
   }
-  ps_          = saved;
-  homogeneous_ = false;
-  mirror_.setFrozen(false);
+  PetscCall(frozenStepEnd());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -156,5 +200,8 @@ PetscErrorCode Simulation<Dim>::frozenPieces(PetscReal dt, std::vector<double> *
 template PetscErrorCode Simulation<2>::frozenPieces(PetscReal, std::vector<double> *, std::vector<double> *, std::vector<double> *, PetscInt *, PetscInt *);
 template PetscErrorCode Simulation<2>::projectionChange(const std::function<Point<2>(const Point<2> &)> &, PetscReal, std::vector<double> *, bool);
 template PetscErrorCode Simulation<2>::frozenStepOperator(PetscReal, bool, std::vector<double> *, PetscInt *);
+template PetscErrorCode Simulation<2>::frozenStepBegin(PetscReal, bool, PetscInt *);
+template PetscErrorCode Simulation<2>::frozenStepApply(const double *, double *);
+template PetscErrorCode Simulation<2>::frozenStepEnd();
 
 } // namespace gfdmix

@@ -325,6 +325,7 @@ PetscErrorCode Simulation<Dim>::run()
   PetscCall(PetscPrintf(comm_, "Run finished: %s at step %" PetscInt_FMT ", t = %g, wall time %.1f s, %" PetscInt_FMT " neighbour rebuilds\n", why.c_str(), stepCount_, (double)t_,
                         MPI_Wtime() - wallStart_, rebuilds_));
   PetscCall(reportMemory());
+  if (opt_.spectrumSteps > 0) PetscCall(reportFrozenSpectrum());
   if (t_ < opt_.tEnd * (1 - 1e-12)) PetscCall(PetscPrintf(comm_, "The last snapshot (step %" PetscInt_FMT ") is a restart point: add -restart %s to continue\n", stepCount_, opt_.outputDir));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -68,6 +68,9 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
   PetscCall(GfdOptionsTwoWay("-remesh_centre", "With -eulerian_convection remesh: the fit that re-samples the velocity is centred at the particle (Taylor from u_i) or at the departure point (moving least squares)", "particle", "departure", &remeshAboutDeparture_));
   PetscCall(GfdOptionsRangeInt("-remesh_degree", "With -eulerian_convection remesh: degree of that fit (particle: 2 the stored quadratic, 3-4 refitted at every step; departure: 1-4)", &remeshDegree_, 1, 4, nullptr));
   PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
+  PetscCall(GfdOptionsRangeInt("-frozen_spectrum", "After the run, estimate the outermost eigenvalues of the frozen-particle projection and step about the final state with this many Arnoldi steps at most (0: no probe)", &opt_.spectrumSteps, 0, 100000, nullptr));
+  PetscCall(GfdOptionsRangeReal("-frozen_spectrum_dt", "Time step of that probe (0: the run's last step)", &opt_.spectrumDt, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-frozen_spectrum_tol", "Stop the probe's Arnoldi iteration once the residual of the outermost Ritz pair is below this", &opt_.spectrumTol, 0, Bound::Open, 1, Bound::Open, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -13,6 +13,7 @@ PetscErrorCode GetLogEvents(const LogEvents **events)
     PetscCall(PetscLogStageRegister("Setup", &ev.setup));
     PetscCall(PetscLogStageRegister("TimeLoop", &ev.timeLoop));
     PetscCall(PetscLogStageRegister("Output", &ev.output));
+    PetscCall(PetscLogStageRegister("FrozenSpectrum", &ev.spectrum));
     PetscCall(PetscLogEventRegister("GFDMigrate", ev.classId, &ev.migrate));
     PetscCall(PetscLogEventRegister("GFDHalo", ev.classId, &ev.halo));
     PetscCall(PetscLogEventRegister("GFDNeighbors", ev.classId, &ev.neighbors));

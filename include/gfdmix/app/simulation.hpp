@@ -35,6 +35,8 @@ struct RunOptions {
   PetscReal relaxationCfl = 0;           // tau given as this many dx / U (the step of that CFL number), 0: tau as given
   PetscBool balancePredictor = PETSC_FALSE; // the wall balance reads the pressure of the predictor's change only
   PetscReal maxWallTime = 0;             // stop (with a snapshot) before this many seconds of wall time; 0: no limit
+  PetscInt  spectrumSteps = 0;           // -frozen_spectrum: Arnoldi steps of the probe after the run; 0: none
+  PetscReal spectrumDt = 0, spectrumTol = 1e-8; // its time step (0: the run's last) and residual tolerance
 };
 
 // Diagnostics of one step, for the progress line and the tests.
@@ -67,6 +69,15 @@ public:
   // With -pressure_increment > 0 the pressure is part of the state: the dofs are the fluid
   // velocities followed by the pressure of every particle (rank by rank, in local order).
   PetscErrorCode frozenStepOperator(PetscReal dt, bool withTerms, std::vector<double> *M, PetscInt *ndof);
+  // The same map applied without assembling it: Begin freezes the particles (and the advecting
+  // velocity) and returns ndof, Apply maps a state vector held alike by every rank, End restores
+  // the state Begin found. For Krylov estimates where the dense operator is too large.
+  PetscErrorCode frozenStepBegin(PetscReal dt, bool withTerms, PetscInt *ndof);
+  PetscErrorCode frozenStepApply(const double *x, double *y);
+  PetscErrorCode frozenStepEnd();
+  // -frozen_spectrum: the outermost eigenvalues of the frozen projection and step about the
+  // current state, by Arnoldi iteration, printed.
+  PetscErrorCode reportFrozenSpectrum();
   // Its pieces on one rank (predictor A = I + dt T, gradient G of evenly extended fluid pressures,
   // divergence D of mirrored fluid velocities), for building other projections from them in tests.
   PetscErrorCode frozenPieces(PetscReal dt, std::vector<double> *A, std::vector<double> *G, std::vector<double> *D, PetscInt *nu, PetscInt *np);
@@ -154,6 +165,14 @@ private:
   WallMirror<Dim>                       mirror_;
   CornerSubtraction<Dim>                corner_;
   VelocityFilter<Dim>                   filter_;
+  struct FrozenProbe { // what frozenStepBegin holds until frozenStepEnd
+    ParticleSet<Dim>      saved;
+    std::vector<PetscInt> fluid;
+    std::vector<double>   advecting, col;
+    PetscInt              nu = 0, np = 0, nr = 0, offset = 0, total = 0;
+    PetscReal             dt = 0;
+    bool                  terms = false, remesh = false, active = false;
+  } frozen_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
   XdmfSeries                            xdmf_;

@@ -1,0 +1,33 @@
+// The outermost eigenvalue of a linear map known only by its action, by Arnoldi iteration: the
+// frozen-step operators at spacings where assembling them densely is too slow (the dense probe
+// takes one projection per unknown; this one per Krylov vector).
+#pragma once
+#include <gfdmix/core/petsc_compat.hpp>
+#include <complex>
+#include <functional>
+
+namespace gfdmix {
+
+struct ArnoldiEstimate {
+  std::complex<double> value;        // Ritz value of largest modulus
+  double               residual = 0; // ||A y - value y|| of its unit Ritz vector
+  PetscInt             steps    = 0; // Krylov vectors used
+  bool                 confirmed = false; // held over twice the steps it first took (below)
+};
+
+// y = A x for vectors of length n held alike by every rank of the caller (the map reduces across
+// ranks itself, so every rank takes the same steps and gets the same estimate).
+using LinearMap = std::function<PetscErrorCode(const double *x, double *y)>;
+// Called with the estimate at every check (a progress line for long probes).
+using ArnoldiMonitor = std::function<PetscErrorCode(const ArnoldiEstimate &)>;
+
+// Up to maxSteps Arnoldi steps from a fixed pseudo-random start vector, with the Gram-Schmidt pass
+// repeated (the basis stays orthogonal to round-off over hundreds of steps). Every checkEvery steps
+// the Ritz pair of largest modulus is taken. A pair that converges (residual below tol) at step k
+// is only the outermost eigenvalue the Krylov space has resolved so far: a dense cluster nearer the
+// unit circle (the slow modes of a step) can surface much later. So the iteration goes on to step 2k
+// and stops there only if the outermost pair is still the same one and still converged (confirmed);
+// otherwise the count starts again. An invariant Krylov space ends it too.
+PetscErrorCode ArnoldiOutermost(const LinearMap &apply, PetscInt n, PetscInt maxSteps, PetscInt checkEvery, double tol, ArnoldiEstimate *out, const ArnoldiMonitor &monitor = nullptr);
+
+} // namespace gfdmix
