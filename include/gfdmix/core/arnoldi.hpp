@@ -22,8 +22,8 @@ using LinearMap = std::function<PetscErrorCode(const double *x, double *y)>;
 using ArnoldiMonitor = std::function<PetscErrorCode(const ArnoldiEstimate &)>;
 
 // Up to maxSteps Arnoldi steps from a fixed pseudo-random start vector, with the Gram-Schmidt pass
-// repeated (the basis stays orthogonal to round-off over hundreds of steps). Every checkEvery steps
-// the Ritz pair of largest modulus is taken. A pair that converges (residual below tol) at step k
+// repeated (the basis stays orthogonal to round-off over hundreds of steps). The Ritz pair of
+// largest modulus is taken every checkEvery steps, later every tenth of the steps so far. A pair that converges (residual below tol) at step k
 // is only the outermost eigenvalue the Krylov space has resolved so far: a dense cluster nearer the
 // unit circle (the slow modes of a step) can surface much later. So the iteration goes on to step 2k
 // and stops there only if the outermost pair is still the same one and still converged (confirmed);
