@@ -26,7 +26,7 @@ PetscErrorCode Simulation<Dim>::reportFrozenSpectrum()
     const ArnoldiMonitor progress = [&](const ArnoldiEstimate &e) {
       return PetscPrintf(comm_, "  Arnoldi step %4" PetscInt_FMT ": |lambda| - 1 = %+.4e, residual %.2e, %.1f s\n", e.steps, std::abs(e.value) - 1, e.residual, MPI_Wtime() - t0);
     };
-    PetscCall(ArnoldiOutermost([this](const double *x, double *y) { return frozenStepApply(x, y); }, n, opt_.spectrumSteps, 25, opt_.spectrumTol, &est, progress));
+    PetscCall(ArnoldiOutermost([this](const double *x, double *y) { return frozenStepApply(x, y); }, n, ArnoldiSettings{opt_.spectrumSteps, 25, opt_.spectrumBasis, opt_.spectrumTol}, &est, progress));
     PetscCall(frozenStepEnd());
     PetscCall(PetscPrintf(comm_, "Frozen %s at t = %g, dt = %g (%" PetscInt_FMT " unknowns): outermost Ritz value %.10f %+.10fi, |lambda| - 1 = %.4e, residual %.2e after %" PetscInt_FMT " Arnoldi steps (%s), %.1f s\n",
                           what[terms], (double)t_, (double)dt, n, est.value.real(), est.value.imag(), std::abs(est.value) - 1, est.residual, est.steps,

@@ -191,13 +191,18 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   GfdOperators<Dim> op(ps_, st_);
   if (orth_.active()) PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_)); // replaces the PPE; its source is u* itself
   else {
-    if (exact_.active()) {
-      PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
-      PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
-      PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
-      if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
+    // A frozen-step probe applies one map many times: its matrix is built once, so the KSP keeps
+    // its preconditioner (or factorisation) from one application to the next.
+    if (!frozen_.assembled) {
+      if (exact_.active()) {
+        PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
+        PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
+        PetscCall(PetscLogEventEnd(ev->ppeAssembly, 0, 0, 0, 0));
+        if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
+      }
+      PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
+      frozen_.assembled = frozen_.active;
     }
-    PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
     ppeRightHandSide(dt, op);
   }
   double *phi = phi_ >= 0 ? ps_.data(phi_) : ps_.data(p_); // the unknown: the increment, or p itself

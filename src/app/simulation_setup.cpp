@@ -70,6 +70,8 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
   PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
   PetscCall(GfdOptionsRangeInt("-frozen_spectrum", "After the run, estimate the outermost eigenvalues of the frozen-particle projection and step about the final state with this many Arnoldi steps at most (0: no probe)", &opt_.spectrumSteps, 0, 100000, nullptr));
   PetscCall(GfdOptionsRangeReal("-frozen_spectrum_dt", "Time step of that probe (0: the run's last step)", &opt_.spectrumDt, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeInt("-frozen_spectrum_basis", "Krylov vectors that probe holds before a thick restart keeps half of them (0: never restart, memory and work per step growing with the steps; else at least 4)", &opt_.spectrumBasis, 0, 100000, nullptr));
+  PetscCheck(opt_.spectrumBasis == 0 || opt_.spectrumBasis >= 4, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-frozen_spectrum_basis %" PetscInt_FMT ": give 0 (never restart) or at least 4 vectors", opt_.spectrumBasis);
   PetscCall(GfdOptionsRangeReal("-frozen_spectrum_tol", "Stop the probe's Arnoldi iteration once the residual of the outermost Ritz pair is below this", &opt_.spectrumTol, 0, Bound::Open, 1, Bound::Open, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -31,7 +31,7 @@ std::vector<double> Triangular(PetscInt n, double outlier, double pair)
   return a;
 }
 
-ArnoldiEstimate Outermost(const std::vector<double> &a, PetscInt n, PetscInt steps, double tol = 1e-11)
+ArnoldiEstimate Outermost(const std::vector<double> &a, PetscInt n, PetscInt steps, double tol = 1e-11, PetscInt basis = 0)
 {
   ArnoldiEstimate est;
   LinearMap       apply = [&](const double *x, double *y) {
@@ -41,7 +41,7 @@ ArnoldiEstimate Outermost(const std::vector<double> &a, PetscInt n, PetscInt ste
     }
     return PETSC_SUCCESS;
   };
-  EXPECT_EQ(ArnoldiOutermost(apply, n, steps, 5, tol, &est), 0);
+  EXPECT_EQ(ArnoldiOutermost(apply, n, ArnoldiSettings{steps, 5, basis, tol}, &est), 0);
   return est;
 }
 
@@ -69,7 +69,7 @@ TEST(Arnoldi, FindsAComplexPair)
 // change of basis. A Krylov space resolves some pairs of the arc's edge long before the one of
 // largest modulus (0.9993 at argument 0.05); the estimate must be that one, not the first pair that
 // converges. (Stopping at the first pair converged to 1e-8 gives 0.99906, at step 175.)
-TEST(Arnoldi, DoesNotStopAtThePairThatConvergesFirst)
+void CheckArc(PetscInt basis, PetscInt maxSteps)
 {
   const int                              pairs = 200, n = 2 * pairs;
   std::mt19937_64                        gen(7);
@@ -88,16 +88,32 @@ TEST(Arnoldi, DoesNotStopAtThePairThatConvergesFirst)
   std::vector<double>   a(static_cast<size_t>(n) * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) a[static_cast<size_t>(i) * n + j] = A(i, j);
-  const ArnoldiEstimate e = Outermost(a, n, n, 1e-8); // the -frozen_spectrum_tol default
+  const ArnoldiEstimate e = Outermost(a, n, maxSteps, 1e-8, basis); // the -frozen_spectrum_tol default
+  PetscPrintf(PETSC_COMM_WORLD, "[arc, basis %d] |lambda| = %.10f, arg %.8f, residual %.1e, %d steps\n", (int)basis, std::abs(e.value), std::arg(e.value), e.residual, (int)e.steps);
   EXPECT_TRUE(e.confirmed);
   EXPECT_NEAR(std::abs(e.value), 0.9993, 1e-9);
   EXPECT_NEAR(std::abs(std::arg(e.value)), 0.05, 1e-7);
 }
 
+TEST(Arnoldi, DoesNotStopAtThePairThatConvergesFirst) { CheckArc(0, 400); }
+TEST(Arnoldi, RestartedDoesNotStopAtThePairThatConvergesFirst) { CheckArc(100, 20000); }
+
+TEST(Arnoldi, RestartedFindsARealOutlierAndAComplexPair)
+{
+  const ArnoldiEstimate e = Outermost(Triangular(300, 1.05, 0.5), 300, 5000, 1e-11, 30);
+  EXPECT_NEAR(e.value.real(), 1.05, 1e-9);
+  EXPECT_NEAR(e.value.imag(), 0.0, 1e-9);
+  EXPECT_TRUE(e.confirmed);
+  const ArnoldiEstimate f = Outermost(Triangular(300, 0.5, 1.02), 300, 5000, 1e-11, 30);
+  EXPECT_NEAR(std::abs(f.value), 1.02, 1e-9);
+  EXPECT_NEAR(std::abs(std::arg(f.value)), 0.3, 1e-9);
+  EXPECT_TRUE(f.confirmed);
+}
+
 // The frozen remeshed step with the wall's momentum balance at Re = 1000 (ProjectionSpectrum.
 // WallBalanceRemeshedStepRe1000): a contraction with the default clip, growing with the clip 1
 // (rho - 1 = -2.3e-3 and +0.14, dense). Arnoldi must give the dense operator's spectral radius.
-void CheckAgainstDense(const char *clip)
+void CheckAgainstDense(const char *clip, PetscInt basis)
 {
   std::string o = std::string("-scene cavity -dx 0.1 -re 1000 -eulerian -eulerian_convection remesh -remesh_limit 0 -dummy_tangential_curvature_source pressure -projection_filter 0"
                               " -ppe_divergence_relaxation_cfl 0.2 -output_dir test_frozen_spectrum_output -t_end 100 -ppe_ksp_rtol 1e-12 -ppe_warm_start 0 -dummy_tangential_curvature_clip ") + clip;
@@ -116,16 +132,20 @@ void CheckAgainstDense(const char *clip)
     ArnoldiEstimate est;
     ASSERT_EQ(sim.frozenStepBegin(dt, terms, &nk), 0);
     ASSERT_EQ(nk, n);
-    ASSERT_EQ(ArnoldiOutermost([&](const double *x, double *y) { return sim.frozenStepApply(x, y); }, n, 400, 10, 1e-9, &est), 0);
+    ASSERT_EQ(ArnoldiOutermost([&](const double *x, double *y) { return sim.frozenStepApply(x, y); }, n, ArnoldiSettings{basis ? 4000 : 400, 10, basis, 1e-9}, &est), 0);
     ASSERT_EQ(sim.frozenStepEnd(), 0);
-    PetscPrintf(PETSC_COMM_WORLD, "[clip %s, %s] dense rho - 1 = %.6e, Arnoldi |lambda| - 1 = %.6e (residual %.1e, %d steps of %d)\n", clip, terms ? "S" : "P", dense - 1, std::abs(est.value) - 1, est.residual,
+    PetscPrintf(PETSC_COMM_WORLD, "[clip %s, basis %d, %s] dense rho - 1 = %.6e, Arnoldi |lambda| - 1 = %.6e (residual %.1e, %d steps of %d)\n", clip, (int)basis, terms ? "S" : "P", dense - 1, std::abs(est.value) - 1, est.residual,
                 (int)est.steps, (int)n);
     EXPECT_TRUE(est.confirmed) << o;
     EXPECT_NEAR(std::abs(est.value), dense, 1e-8) << o;
-    EXPECT_LT(est.steps, n / 2) << o; // the point of it: far fewer projections than the dense operator
+    if (!basis) {
+      EXPECT_LT(est.steps, n / 2) << o; // the point of it: far fewer projections than the dense operator
+    }
   }
   ASSERT_EQ(sim.destroy(), 0);
 }
 
-TEST(FrozenSpectrum, ArnoldiMatchesTheDenseOperatorContracting) { CheckAgainstDense("0.5"); }
-TEST(FrozenSpectrum, ArnoldiMatchesTheDenseOperatorGrowing) { CheckAgainstDense("1"); }
+TEST(FrozenSpectrum, ArnoldiMatchesTheDenseOperatorContracting) { CheckAgainstDense("0.5", 0); }
+TEST(FrozenSpectrum, ArnoldiMatchesTheDenseOperatorGrowing) { CheckAgainstDense("1", 0); }
+// With a basis of 100 of the 688 unknowns: memory n 100 and restarts, the same eigenvalues.
+TEST(FrozenSpectrum, RestartedArnoldiMatchesTheDenseOperator) { CheckAgainstDense("0.5", 100); }

@@ -37,6 +37,7 @@ struct RunOptions {
   PetscReal maxWallTime = 0;             // stop (with a snapshot) before this many seconds of wall time; 0: no limit
   PetscInt  spectrumSteps = 0;           // -frozen_spectrum: Arnoldi steps of the probe after the run; 0: none
   PetscReal spectrumDt = 0, spectrumTol = 1e-8; // its time step (0: the run's last) and residual tolerance
+  PetscInt  spectrumBasis = 1000;        // its Krylov vectors before a restart (0: none)
 };
 
 // Diagnostics of one step, for the progress line and the tests.
@@ -172,6 +173,7 @@ private:
     PetscInt              nu = 0, np = 0, nr = 0, offset = 0, total = 0;
     PetscReal             dt = 0;
     bool                  terms = false, remesh = false, active = false;
+    bool                  assembled = false; // the PPE matrix of the frozen particles is built
   } frozen_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
