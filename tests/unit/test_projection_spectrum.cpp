@@ -151,17 +151,17 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
 {
   for (PetscReal dt : {0.01, 0.005}) CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, dt, "3e-4");
 }
-// The same step at CFL 0.1 with a share theta = 0.6875 of the old pressure
+// The remeshed step at CFL 0.1 with a share theta = 0.6875 of the old pressure and eps = 2e-4
 // (cases/cavity_single_re1000_fixed_coarse.opts, the best steady dx = 0.05 result). The pressure is
-// then part of the state and P is not a contraction on its own (+5.7e-4), so only the step is
-// asserted, at Re = 1000 and at the case file's spacing dx = 0.05 (1464 dofs, about 85 s): there
-// rho(S) - 1 = -1.0e-3 after 150 steps and -3.38e-4 about the run's steady state at t = 60
-// (-frozen_spectrum); -4.1e-3 at Re = 100. At dx = 0.1 the same step grows at Re = 1000
-// (+5.2e-4 after 150 steps at CFL 0.1; -7.8e-3 at Re = 100), so the configuration is shown
-// stable at its own spacing only.
+// then part of the state and P is not a contraction on its own (+2.5e-3), so only the step is
+// asserted, at Re = 1000 and at the case file's spacing dx = 0.05 (1464 dofs, about 75 s): there
+// rho(S) - 1 = -1.0e-3 after 150 steps and -3.35e-4 about the run's steady state at t = 60
+// (-frozen_spectrum). At dx = 0.1 the same step grows at Re = 1000 (+1.8e-3 after 150 steps; with
+// eps = 3e-4 +5.2e-4, and -7.8e-3 at Re = 100), so the configuration is shown stable at its own
+// spacing only.
 TEST(ProjectionSpectrum, WeakFilterRemeshedStepPressureIncrement)
 {
-  const char *opts = "-scene cavity -dx 0.05 -re 1000 -projection_filter 3e-4 -eulerian -eulerian_convection remesh -remesh_limit 0 -pressure_increment 0.6875";
+  const char *opts = "-scene cavity -dx 0.05 -re 1000 -projection_filter 2e-4 -eulerian -eulerian_convection remesh -remesh_limit 0 -pressure_increment 0.6875";
   EXPECT_LE(Measure(opts, 150, 0.005).S, 1 + 1e-9) << opts;
 }
 // The same weak filter in the fixed particles' configuration measured at three spacings
