@@ -158,9 +158,13 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
 // rho(S) - 1 = -1.0e-3 after 150 steps and -3.35e-4 about the run's steady state at t = 60
 // (-frozen_spectrum). At dx = 0.1 the same step grows at Re = 1000 (+1.8e-3 after 150 steps; with
 // eps = 3e-4 +5.2e-4, and -7.8e-3 at Re = 100), so the configuration is shown stable at its own
-// spacing only.
+// spacing only. On one rank only: the dense probe of 1464 columns is the suite's dearest, and the
+// other tests of this file run the same distributed probe on two ranks.
 TEST(ProjectionSpectrum, WeakFilterRemeshedStepPressureIncrement)
 {
+  PetscMPIInt size;
+  ASSERT_EQ(MPI_Comm_size(PETSC_COMM_WORLD, &size), MPI_SUCCESS);
+  if (size > 1) GTEST_SKIP() << "one-rank test (cost)";
   const char *opts = "-scene cavity -dx 0.05 -re 1000 -projection_filter 2e-4 -eulerian -eulerian_convection remesh -remesh_limit 0 -pressure_increment 0.6875";
   EXPECT_LE(Measure(opts, 150, 0.005).S, 1 + 1e-9) << opts;
 }
