@@ -94,10 +94,27 @@ PetscErrorCode Simulation<Dim>::updateNeighbours()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The fits depend on the positions alone (the lists, h and the kinds change only with a rebuild of
+// the lists): while no particle has moved at all, on any rank, they are kept as they are.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::fitsCurrent(bool *current)
+{
+  PetscFunctionBeginUser;
+  const PetscInt n    = ps_.numOwned();
+  PetscInt       mine = opt_.reuseOperators && !rebuilt_ && xFitted_.size() == static_cast<size_t>(n) && std::equal(xFitted_.begin(), xFitted_.end(), ps_.x.begin());
+  PetscInt       all  = 0;
+  PetscCallMPI(MPI_Allreduce(&mine, &all, 1, MPIU_INT, MPI_MIN, comm_));
+  *current = all != 0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 template <int Dim>
 PetscErrorCode Simulation<Dim>::buildStencils()
 {
+  bool current;
   PetscFunctionBeginUser;
+  PetscCall(fitsCurrent(&current));
+  if (current) PetscFunctionReturn(PETSC_SUCCESS);
   // A fit that the neighbours no longer determine is a failure of the run (a cloud torn apart by a
   // time step beyond the limits), diagnosed like the others, on every rank together.
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
@@ -117,6 +134,9 @@ PetscErrorCode Simulation<Dim>::buildStencils()
   st_.gradientFromFit  = st_.gradientFromFit || opt_.projectionFit;
   st_.laplacianFromFit = st_.laplacianFromFit || opt_.viscousFit;
   PetscCall(checkStencils());
+  xFitted_.assign(ps_.x.begin(), ps_.x.begin() + ps_.numOwned());
+  stencilsChanged_ = true;
+  ++stencilBuilds_;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

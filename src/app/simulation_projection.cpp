@@ -191,9 +191,11 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   GfdOperators<Dim> op(ps_, st_);
   if (orth_.active()) PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_)); // replaces the PPE; its source is u* itself
   else {
-    // A frozen-step probe applies one map many times: its matrix is built once, so the KSP keeps
-    // its preconditioner (or factorisation) from one application to the next.
-    if (!frozen_.assembled) {
+    // The matrix depends on the fits and, with several phases, on gamma. Kept, the KSP keeps its
+    // preconditioner (or factorisation) too. A frozen-step probe applies one map many times: its
+    // matrix is built once whatever the options.
+    const bool keep = frozen_.assembled || (ppeAssemblies_ > 0 && !stencilsChanged_ && !pressureWeight());
+    if (!keep) {
       if (exact_.active()) {
         PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
         PetscCall(exact_.build(ps_, st_, op, rowIndex_, ps_.data(wallVel_), rebuilt_));
@@ -202,6 +204,8 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
       }
       PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
       frozen_.assembled = frozen_.active;
+      stencilsChanged_  = false;
+      ++ppeAssemblies_;
     }
     ppeRightHandSide(dt, op);
   }

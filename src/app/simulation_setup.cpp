@@ -45,6 +45,7 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
   PetscCall(GfdOptionsRangeInt("-max_steps", "Stop after this many steps (-1: no limit)", &opt_.maxSteps, -1, PETSC_MAX_INT, nullptr));
   PetscCall(GfdOptionsRangeInt("-monitor_interval", "Steps between progress lines", &opt_.monitorInterval, 1, PETSC_MAX_INT, nullptr));
   PetscCall(GfdOptionsRangeInt("-rebalance_interval", "Neighbour rebuilds between METIS repartitions", &opt_.rebalanceInterval, 1, PETSC_MAX_INT, nullptr));
+  PetscCall(PetscOptionsBool("-reuse_operators", "Keep the GFD fits, and the PPE matrix with its preconditioner when the pressure is not density-weighted, while no particle has moved since they were built (fixed particles); false rebuilds them at every step", "gfdmix", opt_.reuseOperators, &opt_.reuseOperators, nullptr));
   PetscCall(GfdOptionsRangeReal("-skin", "Neighbour-list skin in units of h (lists are rebuilt after a move of skin/2)", &opt_.skin, 0, Bound::Closed, 3, Bound::Closed, nullptr));
   PetscCall(GfdOptionsRangeReal("-wall_gap", "Closest approach of a fluid particle to a wall, in units of dx", &opt_.wallGap, 0, Bound::Closed, 0.5, Bound::Open, nullptr));
   PetscCall(GfdOptionsRangeReal("-speed_limit", "Stop when a particle is faster than this many reference speeds", &opt_.speedLimit, 1, Bound::Open, 1e6, Bound::Closed, nullptr));

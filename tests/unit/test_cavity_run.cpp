@@ -123,6 +123,46 @@ TEST(CavityRun, DistributedEqualsSerialWithTrapezoidPositions) { CheckDistribute
 
 // -position_update trapezoid: without shifting, away from the walls' kinematic limit, a step moves
 // each particle by dt (u^n + u^{n+1}) / 2, which differs from the default dt u^{n+1} by dt^2 a / 2.
+// Kept fits and PPE matrix (-reuse_operators, the default) against both rebuilt at every step:
+// on fixed particles the same arithmetic, so the same state to the last bit, from one fit and one
+// assembly; on moving particles both are rebuilt at every step.
+PetscErrorCode RunCounted(const char *extra, PetscInt steps, std::vector<double> *state, PetscInt *fits, PetscInt *assemblies)
+{
+  PetscFunctionBeginUser;
+  Simulation<2> sim;
+  PetscCall(SetUpAndRun(sim, PETSC_COMM_WORLD, extra, steps));
+  PetscCall(sim.gatherState(state));
+  *fits       = sim.stencilBuilds();
+  *assemblies = sim.ppeAssemblies();
+  PetscCall(sim.destroy());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void CheckReusedOperators(const char *config, bool fixed)
+{
+  const PetscInt      steps = 20;
+  std::vector<double> kept, rebuilt;
+  PetscInt            fk, ak, fr, ar;
+  const std::string   off = std::string(config) + " -reuse_operators 0";
+  ASSERT_EQ(RunCounted(config, steps, &kept, &fk, &ak), 0);
+  ASSERT_EQ(RunCounted(off.c_str(), steps, &rebuilt, &fr, &ar), 0);
+  EXPECT_EQ(fr, steps);
+  EXPECT_EQ(ar, steps);
+  EXPECT_EQ(fk, fixed ? 1 : steps);
+  EXPECT_EQ(ak, fixed ? 1 : steps);
+  ASSERT_EQ(kept.size(), rebuilt.size());
+  double diff = 0;
+  for (size_t k = 0; k < kept.size(); ++k) diff = std::max(diff, std::abs(kept[k] - rebuilt[k]));
+  EXPECT_EQ(diff, 0.0) << "kept against rebuilt operators, after " << steps << " steps";
+}
+
+TEST(CavityRun, ReusedOperatorsOnFixedParticlesEqualRebuiltOnes)
+{
+  CheckReusedOperators("-re 1000 -eulerian -eulerian_convection remesh -pressure_increment 0.6875 -ppe_divergence_relaxation_cfl 0.1 -projection_filter 2e-4", true);
+}
+TEST(CavityRun, ReusedOperatorsWithExactRowsAndCornerSubtraction) { CheckReusedOperators("-eulerian -ppe_exact_rows wall_jumps -singular_subtraction", true); }
+TEST(CavityRun, OperatorsOfMovingParticlesAreRebuiltEveryStep) { CheckReusedOperators("", false); }
+
 TEST(CavityRun, TrapezoidMovesParticlesWithTheMeanVelocity)
 {
   int rank;

@@ -27,6 +27,7 @@ struct RunOptions {
   PetscBool eulerian = PETSC_FALSE; // particles fixed in space, convection as a term
   PetscBool trapezoid = PETSC_FALSE; // positions advance with (u^n + u^{n+1}) / 2 instead of u^{n+1}
   PetscBool remesh   = PETSC_FALSE; // with eulerian (refused without): convection by re-sampling the Lagrangian step at the fixed nodes
+  PetscBool reuseOperators = PETSC_TRUE; // keep the fits and the PPE matrix while no particle has moved
   PetscBool projectionFit = PETSC_TRUE; // projection gradient/divergence from the quadratic fit
   PetscBool viscousFit    = PETSC_FALSE; // viscous Laplacian from the quadratic fit (PPE keeps eq. 13)
   PetscInt  wallRhs = 0; // wall rows' PPE source: 0 div of u*, 1 div of u* - u, 2 the same except next to wall-velocity jumps
@@ -62,6 +63,9 @@ public:
   PetscErrorCode destroy();
 
   const StepReport       &lastReport() const { return report_; }
+  // How often the GFD fits were built and the PPE matrix assembled (-reuse_operators).
+  PetscInt                stencilBuilds() const { return stencilBuilds_; }
+  PetscInt                ppeAssemblies() const { return ppeAssemblies_; }
   const ParticleSet<Dim> &particles() const { return ps_; }
   PetscReal               time() const { return t_; }
   // The linear map of one frozen-particle step on fluid velocities, with all wall velocities set to
@@ -94,6 +98,7 @@ public:
 
 private:
   PetscErrorCode updateNeighbours();
+  PetscErrorCode fitsCurrent(bool *current);
   PetscErrorCode buildStencils();
   PetscErrorCode predict(PetscReal dt);
   PetscErrorCode project(PetscReal dt);
@@ -192,6 +197,9 @@ private:
   PetscInt                              stepCount_ = 0, rebuilds_ = 0, fallbacks_ = 0, initialCount_[3] = {-1, -1, -1};
   bool                                  rebuilt_ = true;
   std::vector<Point<Dim>>               xBuilt_;  // owned positions at the last neighbour build
+  std::vector<Point<Dim>>               xFitted_; // owned positions at the last stencil build
+  bool                                  stencilsChanged_ = true; // since the PPE matrix was assembled
+  PetscInt                              stencilBuilds_ = 0, ppeAssemblies_ = 0;
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
   std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_, filterWall_, increment_, balanceRhs_; // per-step work arrays, kept to reuse their storage
