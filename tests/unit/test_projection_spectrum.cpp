@@ -151,22 +151,24 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
 {
   for (PetscReal dt : {0.01, 0.005}) CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, dt, "3e-4");
 }
-// The remeshed step at CFL 0.1 with a share theta = 0.6875 of the old pressure and eps = 2e-4
-// (cases/cavity_single_re1000_fixed_coarse.opts, the best steady dx = 0.05 result). The pressure is
-// then part of the state and P is not a contraction on its own (+2.5e-3), so only the step is
-// asserted, at Re = 1000 and at the case file's spacing dx = 0.05 (1464 dofs, about 75 s): there
-// rho(S) - 1 = -1.0e-3 after 150 steps and -3.35e-4 about the run's steady state at t = 60
-// (-frozen_spectrum). At dx = 0.1 the same step grows at Re = 1000 (+1.8e-3 after 150 steps; with
-// eps = 3e-4 +5.2e-4, and -7.8e-3 at Re = 100), so the configuration is shown stable at its own
-// spacing only. On one rank only: the dense probe of 1464 columns is the suite's dearest, and the
-// other tests of this file run the same distributed probe on two ranks.
-TEST(ProjectionSpectrum, WeakFilterRemeshedStepPressureIncrement)
+// The step of cases/cavity_single_re1000_fixed_coarse.opts (the best steady dx = 0.05 result): the
+// remeshed step without the filter, h = 0.9 dx, CFL 0.05, a share theta = 0.5 of the old pressure
+// and the residual relaxed over 0.1 dx / U, at Re = 1000 and at its spacing (velocities, pressures
+// and relaxed residuals: 2128 dofs), linearised about 150 steps from rest without the limiter:
+// rho(S) - 1 = -3.0e-4. The pressure is part of the state and P is not a contraction on its own
+// (+2.7e-3), so only the step is asserted. About the run's steady state at t = 60 rho(S) - 1 =
+// -1.5e-4 (-frozen_spectrum). (The file's earlier configuration, h = dx, eps = 2e-4, theta = 0.6875
+// at CFL 0.1: -1.0e-3 here, growing at dx = 0.1, +1.8e-3.) On one rank only: the dense probe of
+// 2128 columns is the suite's dearest, and the other tests of this file run the same distributed
+// probe on two ranks.
+TEST(ProjectionSpectrum, CoarseFixedCaseFileStep)
 {
   PetscMPIInt size;
   ASSERT_EQ(MPI_Comm_size(PETSC_COMM_WORLD, &size), MPI_SUCCESS);
   if (size > 1) GTEST_SKIP() << "one-rank test (cost)";
-  const char *opts = "-scene cavity -dx 0.05 -re 1000 -projection_filter 2e-4 -eulerian -eulerian_convection remesh -remesh_limit 0 -pressure_increment 0.6875";
-  EXPECT_LE(Measure(opts, 150, 0.005).S, 1 + 1e-9) << opts;
+  const char *opts = "-scene cavity -dx 0.05 -h_factor 0.9 -re 1000 -cfl 0.05 -projection_filter 0 -eulerian -eulerian_convection remesh -remesh_limit 0 "
+                     "-pressure_increment 0.5 -ppe_divergence_relaxation_cfl 0.1";
+  EXPECT_LE(Measure(opts, 150, 0.00225).S, 1 + 1e-9) << opts;
 }
 // The same weak filter in the fixed particles' configuration measured at three spacings
 // (docs/cavity_results.md, "One contractive fixed-particle configuration at three spacings"): the
