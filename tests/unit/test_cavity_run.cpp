@@ -23,13 +23,18 @@ PetscErrorCode SetUpAndRun(Simulation<2> &sim, MPI_Comm comm, const char *extra,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last, const char *extra = "")
+// The state and last report after `steps` steps; optionally how often the fits were built and the
+// PPE matrix assembled.
+PetscErrorCode RunSteps(MPI_Comm comm, PetscInt steps, std::vector<double> *state, StepReport *last, const char *extra = "", PetscInt *fits = nullptr,
+                        PetscInt *assemblies = nullptr)
 {
   PetscFunctionBeginUser;
   Simulation<2> sim;
   PetscCall(SetUpAndRun(sim, comm, extra, steps));
   PetscCall(sim.gatherState(state));
   *last = sim.lastReport();
+  if (fits) *fits = sim.stencilBuilds();
+  if (assemblies) *assemblies = sim.ppeAssemblies();
   PetscCall(sim.destroy());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -126,26 +131,15 @@ TEST(CavityRun, DistributedEqualsSerialWithTrapezoidPositions) { CheckDistribute
 // Kept fits and PPE matrix (-reuse_operators, the default) against both rebuilt at every step:
 // on fixed particles the same arithmetic, so the same state to the last bit, from one fit and one
 // assembly; on moving particles both are rebuilt at every step.
-PetscErrorCode RunCounted(const char *extra, PetscInt steps, std::vector<double> *state, PetscInt *fits, PetscInt *assemblies)
-{
-  PetscFunctionBeginUser;
-  Simulation<2> sim;
-  PetscCall(SetUpAndRun(sim, PETSC_COMM_WORLD, extra, steps));
-  PetscCall(sim.gatherState(state));
-  *fits       = sim.stencilBuilds();
-  *assemblies = sim.ppeAssemblies();
-  PetscCall(sim.destroy());
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 void CheckReusedOperators(const char *config, bool fixed)
 {
   const PetscInt      steps = 20;
   std::vector<double> kept, rebuilt;
   PetscInt            fk, ak, fr, ar;
+  StepReport          rk, rr;
   const std::string   off = std::string(config) + " -reuse_operators 0";
-  ASSERT_EQ(RunCounted(config, steps, &kept, &fk, &ak), 0);
-  ASSERT_EQ(RunCounted(off.c_str(), steps, &rebuilt, &fr, &ar), 0);
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &kept, &rk, config, &fk, &ak), 0);
+  ASSERT_EQ(RunSteps(PETSC_COMM_WORLD, steps, &rebuilt, &rr, off.c_str(), &fr, &ar), 0);
   EXPECT_EQ(fr, steps);
   EXPECT_EQ(ar, steps);
   EXPECT_EQ(fk, fixed ? 1 : steps);
