@@ -192,9 +192,8 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
   if (orth_.active()) PetscCall(orth_.build(ps_, st_, op, mirror_, rowIndex_, rebuilt_)); // replaces the PPE; its source is u* itself
   else {
     // The matrix depends on the fits and, with several phases, on gamma. Kept, the KSP keeps its
-    // preconditioner (or factorisation) too. A frozen-step probe applies one map many times: its
-    // matrix is built once whatever the options.
-    const bool keep = frozen_.assembled || (ppeAssemblies_ > 0 && !stencilsChanged_ && !pressureWeight());
+    // preconditioner (or factorisation) too. A frozen-step probe holds gamma as well as the fits.
+    const bool keep = ppeAssemblies_ > 0 && !stencilsChanged_ && (frozen_.active || !pressureWeight());
     if (!keep) {
       if (exact_.active()) {
         PetscCall(PetscLogEventBegin(ev->ppeAssembly, 0, 0, 0, 0));
@@ -203,8 +202,7 @@ PetscErrorCode Simulation<Dim>::project(PetscReal dt)
         if (stepCount_ == 0 && rebuilt_) PetscCall(PetscPrintf(comm_, "PPE exact rows (divergence times gradient): %" PetscInt_FMT "\n", exact_.count()));
       }
       PetscCall(ppe_.assemble(ps_, st_, op, rowIndex_, normal_, pressureWeight(), scene_->pinnedParticle(), rebuilt_, &exact_));
-      frozen_.assembled = frozen_.active;
-      stencilsChanged_  = false;
+      stencilsChanged_ = false;
       ++ppeAssemblies_;
     }
     ppeRightHandSide(dt, op);

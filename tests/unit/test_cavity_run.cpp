@@ -126,8 +126,6 @@ TEST(CavityRun, DistributedEqualsSerialWithPressureIncrement) { CheckDistributed
 // The trapezoid's old velocity is the particle's own across migration between ranks.
 TEST(CavityRun, DistributedEqualsSerialWithTrapezoidPositions) { CheckDistributedEqualsSerial("-position_update trapezoid"); }
 
-// -position_update trapezoid: without shifting, away from the walls' kinematic limit, a step moves
-// each particle by dt (u^n + u^{n+1}) / 2, which differs from the default dt u^{n+1} by dt^2 a / 2.
 // Kept fits and PPE matrix (-reuse_operators, the default) against both rebuilt at every step:
 // on fixed particles the same arithmetic, so the same state to the last bit, from one fit and one
 // assembly; on moving particles both are rebuilt at every step.
@@ -157,6 +155,8 @@ TEST(CavityRun, ReusedOperatorsOnFixedParticlesEqualRebuiltOnes)
 TEST(CavityRun, ReusedOperatorsWithExactRowsAndCornerSubtraction) { CheckReusedOperators("-eulerian -ppe_exact_rows wall_jumps -singular_subtraction", true); }
 TEST(CavityRun, OperatorsOfMovingParticlesAreRebuiltEveryStep) { CheckReusedOperators("", false); }
 
+// -position_update trapezoid: without shifting, away from the walls' kinematic limit, a step moves
+// each particle by dt (u^n + u^{n+1}) / 2, which differs from the default dt u^{n+1} by dt^2 a / 2.
 TEST(CavityRun, TrapezoidMovesParticlesWithTheMeanVelocity)
 {
   int rank;

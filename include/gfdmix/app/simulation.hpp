@@ -178,7 +178,6 @@ private:
     PetscInt              nu = 0, np = 0, nr = 0, offset = 0, total = 0;
     PetscReal             dt = 0;
     bool                  terms = false, remesh = false, active = false;
-    bool                  assembled = false; // the PPE matrix of the frozen particles is built
   } frozen_;
   bool                                  homogeneous_ = false; // wall velocities zero (frozen-operator probes)
   TimeStep                              timeStep_;
