@@ -184,10 +184,25 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
     advecting = advect_.data();
     corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
   }
+  if (remeshMidpoint_) {
+    PetscCall(midpointVelocity(dt, advecting));
+    advecting = midpoint_.data();
+  }
   PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimit_, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -remesh_departure midpoint (solver/remesh.hpp) on the field in vel_; under the corner subtraction
+// that is the smooth part, and the corner flow is added at the midpoint exactly.
+template <int Dim>
+PetscErrorCode Simulation<Dim>::midpointVelocity(PetscReal dt, const double *a)
+{
+  PetscFunctionBeginUser;
+  MidpointVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), a, work_, midpoint_);
+  if (corner_.active()) corner_.restoreTo(ps_, *scene_, midpoint_.data(), work_.data());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

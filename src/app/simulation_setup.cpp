@@ -68,6 +68,7 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
   PetscCall(GfdOptionsTwoWay("-eulerian_convection", "Convection on fixed particles: central (-(u . grad) u as a term, forward Euler: unstable at Re = 1000) or remesh (the Lagrangian step, then the velocity re-sampled at the nodes from the quadratic fit at the departure points x - dt u: moving the particles and shifting them back)", "central", "remesh", &opt_.remesh));
   PetscCall(GfdOptionsTwoWay("-remesh_centre", "With -eulerian_convection remesh: the fit that re-samples the velocity is centred at the particle (Taylor from u_i) or at the departure point (moving least squares)", "particle", "departure", &remeshAboutDeparture_));
   PetscCall(GfdOptionsRangeInt("-remesh_degree", "With -eulerian_convection remesh: degree of that fit (particle: 2 the stored quadratic, 3-4 refitted at every step; departure: 1-4)", &remeshDegree_, 1, 4, nullptr));
+  PetscCall(GfdOptionsTwoWay("-remesh_departure", "With -eulerian_convection remesh: departure point x - dt u(x) (euler) or x - dt u(x - dt/2 u(x)) (midpoint, second order in the trajectory; the midpoint velocity from the same fit)", "euler", "midpoint", &remeshMidpoint_));
   PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
   PetscCall(GfdOptionsRangeInt("-frozen_spectrum", "After the run, estimate the outermost eigenvalues of the frozen-particle projection and step about the final state with this many Arnoldi steps at most (0: no probe)", &opt_.spectrumSteps, 0, 100000, nullptr));
   PetscCall(GfdOptionsRangeReal("-frozen_spectrum_dt", "Time step of that probe (0: the run's last step)", &opt_.spectrumDt, 0, Bound::Closed, 1e9, Bound::Closed, nullptr));
@@ -152,6 +153,7 @@ PetscErrorCode Simulation<Dim>::checkOptionCombinations()
              (double)opt_.pressureIncrement);
   PetscCheck(!(opt_.eulerian && opt_.trapezoid), comm_, PETSC_ERR_ARG_INCOMP, "-position_update trapezoid moves particles, and -eulerian holds them fixed; use -position_update new");
   PetscCheck(opt_.eulerian || !opt_.remesh, comm_, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
+  PetscCheck(opt_.remesh || !remeshMidpoint_, comm_, PETSC_ERR_ARG_INCOMP, "-remesh_departure midpoint needs -eulerian_convection remesh");
   PetscCheck(opt_.remesh || (remeshDegree_ == 2 && !remeshAboutDeparture_), comm_, PETSC_ERR_ARG_INCOMP, "-remesh_degree %" PetscInt_FMT " -remesh_centre %s needs -eulerian_convection remesh", remeshDegree_, remeshAboutDeparture_ ? "departure" : "particle");
   PetscCheck(remeshAboutDeparture_ || remeshDegree_ >= 2, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-remesh_degree %" PetscInt_FMT " with -remesh_centre particle: accepted 2 to 4 (a Taylor step from u_i needs the curvature)", remeshDegree_);
   PetscCheck(!(opt_.eulerian && conserved_ >= 0), comm_, PETSC_ERR_SUP, "-eulerian holds the particles fixed but does not advect %s's field; run the mixture in the Lagrangian frame", conservedName_);

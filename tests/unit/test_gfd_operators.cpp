@@ -190,6 +190,40 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
   }
 }
 
+// -remesh_departure midpoint: in a solid-body rotation u = Omega x (x - c), which the fit holds
+// exactly, the exact departure point is x rotated back by Omega dt. x - dt u(x) misses it by
+// Omega^2 dt^2 r / 2; x - dt u(x - dt/2 u) by Omega^3 dt^3 r / 6 (r the distance from c), so the
+// trajectory is second order. Checked to that leading term on a jittered cloud for two steps.
+TEST(RemeshVelocity, MidpointDeparturePointsAreSecondOrderInTime)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 20, 0.2, 2), 0);
+  const double omega = 1.3;
+  auto         f     = [omega](const Point<2> &x, int d) { return d == 0 ? -omega * (x[1] - 0.5) : omega * (x[0] - 0.5); };
+  const PetscInt n   = c.ps.numOwned();
+  const std::vector<double> u = SampleVelocity(c, f);
+  for (const double dt : {0.4 * c.h, 0.2 * c.h}) {
+    std::vector<double> half, mid, dr, work, v = u;
+    MidpointVelocity(c.ps, c.st, dt, false, u.data(), nullptr, half, mid);
+    ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, v.data(), mid.data(), dr, work), 0);
+    double worst = 0;
+    for (PetscInt i = 0; i < n; ++i) {
+      const Point<2> r  = c.ps.x[i] - Point<2>(0.5, 0.5);
+      const double   th = -omega * dt;
+      const Point<2> exact(std::cos(th) * r[0] - std::sin(th) * r[1], std::sin(th) * r[0] + std::cos(th) * r[1]);
+      const Point<2> euler = r - dt * Point<2>(u[2 * i], u[2 * i + 1]);
+      const Point<2> midp  = r + Point<2>(dr[2 * i], dr[2 * i + 1]);
+      const double   rn    = r.norm(), w = omega * dt;
+      ASSERT_NEAR((euler - exact).norm(), w * w * rn / 2, 0.1 * w * w * w * rn) << "particle " << c.ps.gid[i];
+      ASSERT_NEAR((midp - exact).norm(), w * w * w * rn / 6, 0.1 * w * w * w * w * rn) << "particle " << c.ps.gid[i];
+      for (int d = 0; d < 2; ++d) worst = std::max(worst, std::abs(v[2 * i + d] - f(exact + Point<2>(0.5, 0.5), d)));
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    const double w = omega * dt;
+    EXPECT_LT(worst, omega * w * w * w * 0.75 / 6) << "re-sampled velocity off the exact departure point's by more than the trajectory's error";
+  }
+}
+
 // -remesh_degree 3 re-samples from the cubic fit: exact for a cubic velocity at the departure points
 // (one particle spacing in from the free cloud's edge, where the cubic is determined), which the
 // quadratic fit is not.

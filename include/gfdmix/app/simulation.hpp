@@ -118,6 +118,7 @@ private:
   PetscErrorCode solveBalancePressure(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
+  PetscErrorCode midpointVelocity(PetscReal dt, const double *a);
   PetscErrorCode diagnose(bool afterProjection);
   PetscErrorCode reportCarried(const double *carried);
   PetscErrorCode checkHealth(PetscReal dt);
@@ -190,6 +191,7 @@ private:
   PetscBool remeshLimit_ = PETSC_TRUE;
   PetscInt  remeshDegree_ = 2;
   PetscBool remeshAboutDeparture_ = PETSC_FALSE;
+  PetscBool remeshMidpoint_       = PETSC_FALSE; // -remesh_departure midpoint
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
@@ -201,7 +203,7 @@ private:
   PetscInt                              stencilBuilds_ = 0, ppeAssemblies_ = 0;
   std::vector<PetscInt>                 rowIndex_;
   std::vector<char>                     jumpRow_; // non-fluid particles whose support holds a jump of the wall velocity
-  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, carried_, filterWall_, increment_, balanceRhs_; // per-step work arrays, kept to reuse their storage
+  std::vector<double>                   ustar_, uppe_, acc_, rhs_, work_, shift_, tau_, again_, advect_, midpoint_, carried_, filterWall_, increment_, balanceRhs_; // per-step work arrays, kept to reuse their storage
   ParticleSet<Dim>                      good_; // state at the start of the step, written on failure
   PetscReal                             goodT_ = 0;
   std::deque<std::pair<PetscReal, PetscReal>> keHistory_;

@@ -20,4 +20,13 @@ template <int Dim>
 PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
                               std::vector<double> &work);
 
+// -remesh_departure midpoint: out = the velocity at the midpoint x - dt/2 a(x) of each fluid
+// particle's trajectory (a the advecting velocity, u itself if null), from the stored quadratic fit
+// of u about the particle, clipped like the re-sampled value when limit is set; u elsewhere (out
+// holds owned and ghost entries). Passed as the advecting velocity of RemeshVelocity it makes the
+// departure point x - dt u_mid second order: x - dt u(x) is off by dt^2/2 (u . grad) u. half returns
+// the offsets -dt/2 a.
+template <int Dim>
+void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out);
+
 } // namespace gfdmix
