@@ -80,7 +80,7 @@ PetscErrorCode Simulation<Dim>::frozenStepApply(const double *x, double *y)
   PetscCall(project(f.dt));
   if (f.remesh) {
     PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), true));
-    PetscCall(RemeshVelocity(ps_, st_, f.dt, false, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), f.advecting.data(), shift_, work_));
+    PetscCall(RemeshVelocity(ps_, st_, f.dt, 0.0, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), f.advecting.data(), shift_, work_));
   }
   std::fill(f.col.begin(), f.col.end(), 0.0);
   double *out = f.col.data() + f.offset;

@@ -188,7 +188,7 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
     PetscCall(midpointVelocity(dt, advecting));
     advecting = midpoint_.data();
   }
-  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimit_, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
+  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimit_ ? remeshReach_ : 0.0, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
@@ -201,7 +201,7 @@ template <int Dim>
 PetscErrorCode Simulation<Dim>::midpointVelocity(PetscReal dt, const double *a)
 {
   PetscFunctionBeginUser;
-  MidpointVelocity(ps_, st_, dt, remeshLimit_, ps_.data(vel_), a, work_, midpoint_);
+  MidpointVelocity(ps_, st_, dt, remeshLimit_ ? remeshReach_ : 0.0, ps_.data(vel_), a, work_, midpoint_);
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, midpoint_.data(), work_.data());
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -6,7 +6,7 @@
 namespace gfdmix {
 
 template <int Dim>
-PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
+PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
                               std::vector<double> &work)
 {
   PetscFunctionBeginUser;
@@ -23,11 +23,11 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
   if (aboutDeparture) PetscCall(MlsAtShiftedPoints(ps, *st.nl, st.h, degree, u, Dim, dr.data(), work.data()));
   else if (degree == 2) GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, dr.data(), work.data());
   else PetscCall(RefitShift(ps, *st.nl, st.h, degree, u, Dim, dr.data(), work.data()));
-  for (PetscInt i = 0; limit && i < n; ++i) { // all ranges from the old u, before any is overwritten
+  for (PetscInt i = 0; limitReach > 0 && i < n; ++i) { // all ranges from the old u, before any is overwritten
     if (!isFluid(ps.kind[i])) continue;
     Point<Dim> xd; // the departure point
     for (int d = 0; d < Dim; ++d) xd[d] = ps.x[i][d] + dr[i * Dim + d];
-    ClampToLocalRange(ps, *st.nl, i, xd, 1.5 * st.hOf(i), u, Dim, &work[i * Dim]);
+    ClampToLocalRange(ps, *st.nl, i, xd, limitReach * st.hOf(i), u, Dim, &work[i * Dim]);
   }
   for (PetscInt i = 0; i < n; ++i)
     if (isFluid(ps.kind[i]))
@@ -36,7 +36,7 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
 }
 
 template <int Dim>
-void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out)
+void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out)
 {
   const PetscInt n = ps.numOwned();
   half.assign(static_cast<size_t>(n) * Dim, 0.0);
@@ -45,14 +45,14 @@ void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, Petsc
       for (int d = 0; d < Dim; ++d) half[i * Dim + d] = -0.5 * dt * (a ? a : u)[i * Dim + d];
   out.assign(u, u + ps.numTotal() * Dim);
   GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, half.data(), out.data());
-  for (PetscInt i = 0; limit && i < n; ++i)
-    if (isFluid(ps.kind[i])) ClampToLocalRange(ps, *st.nl, i, Point<Dim>(ps.x[i] + Point<Dim>(&half[i * Dim])), 1.5 * st.hOf(i), u, Dim, &out[i * Dim]);
+  for (PetscInt i = 0; limitReach > 0 && i < n; ++i)
+    if (isFluid(ps.kind[i])) ClampToLocalRange(ps, *st.nl, i, Point<Dim>(ps.x[i] + Point<Dim>(&half[i * Dim])), limitReach * st.hOf(i), u, Dim, &out[i * Dim]);
 }
 
-template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
-template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
 
-template void MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, bool, const double *, const double *, std::vector<double> &, std::vector<double> &);
-template void MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, bool, const double *, const double *, std::vector<double> &, std::vector<double> &);
+template void MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &);
+template void MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &);
 
 } // namespace gfdmix

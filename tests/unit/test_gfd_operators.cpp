@@ -180,7 +180,7 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
     a[2 * i]     = 1.0 - u[2 * i]; // not u: the test fails if the departure points use u
     a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
   }
-  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, u.data(), a.data(), dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 2, false, u.data(), a.data(), dr, work), 0);
   for (PetscInt i = 0; i < n; ++i) {
     const Point<2> xd = c.ps.x[i] - dt * Point<2>(a[2 * i], a[2 * i + 1]);
     for (int d = 0; d < 2; ++d) {
@@ -204,8 +204,8 @@ TEST(RemeshVelocity, MidpointDeparturePointsAreSecondOrderInTime)
   const std::vector<double> u = SampleVelocity(c, f);
   for (const double dt : {0.4 * c.h, 0.2 * c.h}) {
     std::vector<double> half, mid, dr, work, v = u;
-    MidpointVelocity(c.ps, c.st, dt, false, u.data(), nullptr, half, mid);
-    ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, v.data(), mid.data(), dr, work), 0);
+    MidpointVelocity(c.ps, c.st, dt, 0.0, u.data(), nullptr, half, mid);
+    ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 2, false, v.data(), mid.data(), dr, work), 0);
     double worst = 0;
     for (PetscInt i = 0; i < n; ++i) {
       const Point<2> r  = c.ps.x[i] - Point<2>(0.5, 0.5);
@@ -242,8 +242,8 @@ TEST(RemeshVelocity, CubicDegreeIsExactForCubicFields)
     a[2 * i + 1] = 0.5 * std::cos(3.0 * c.ps.gid[i]);
   }
   std::vector<double> u3 = u0, u2 = u0;
-  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 3, false, u3.data(), a.data(), dr, work), 0);
-  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, false, 2, false, u2.data(), a.data(), dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 3, false, u3.data(), a.data(), dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 2, false, u2.data(), a.data(), dr, work), 0);
   double worst3 = 0, worst2 = 0;
   for (PetscInt i = 0; i < n; ++i) {
     if (c.depth(i) <= c.h) continue;

@@ -152,23 +152,23 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
   for (PetscReal dt : {0.01, 0.005}) CheckFiltered("-eulerian -eulerian_convection remesh -remesh_limit 0", 150, dt, "3e-4");
 }
 // The step of cases/cavity_single_re1000_fixed_coarse.opts (the best steady dx = 0.05 result): the
-// remeshed step without the filter, h = 0.9 dx, CFL 0.05, the corner flow subtracted, a share
-// theta = 0.609375 of the old pressure and the residual relaxed over 0.1 dx / U, at Re = 1000 and at
-// its spacing (velocities, pressures and relaxed residuals: 2128 dofs), linearised about 150 steps
-// from rest without the limiter: rho(S) - 1 = -3.1e-4 (without the subtraction, theta = 0.5:
-// -3.0e-4). The pressure is part of the state and P is not a contraction on its own (+3.4e-3), so
-// only the step is asserted. About the run's steady state at t = 60 rho(S) - 1 = -1.4e-4
-// (-frozen_spectrum). (The file's earlier configuration, h = dx, eps = 2e-4, theta = 0.6875
-// at CFL 0.1: -1.0e-3 here, growing at dx = 0.1, +1.8e-3.) On one rank only: the dense probe of
-// 2128 columns is the suite's dearest, and the other tests of this file run the same distributed
-// probe on two ranks.
+// remeshed step without the filter, h = 0.9 dx, CFL 0.05, the corner flow subtracted, the midpoint
+// departure points, a share theta = 0.609375 of the old pressure and the residual relaxed over
+// 0.1 dx / U, at Re = 1000 and at its spacing (velocities, pressures and relaxed residuals: 2128
+// dofs), linearised about 150 steps from rest without the limiter: rho(S) - 1 = -3.1e-4 (the same
+// with the first-order departure points; without the subtraction, theta = 0.5: -3.0e-4). The
+// pressure is part of the state and P is not a contraction on its own (+3.4e-3), so only the step
+// is asserted. About the run's steady state at t = 60 rho(S) - 1 = -1.4e-4 (-frozen_spectrum).
+// (The file's earlier configuration, h = dx, eps = 2e-4, theta = 0.6875 at CFL 0.1: -1.0e-3 here,
+// growing at dx = 0.1, +1.8e-3.) On one rank only: the dense probe of 2128 columns is the suite's
+// dearest, and the other tests of this file run the same distributed probe on two ranks.
 TEST(ProjectionSpectrum, CoarseFixedCaseFileStep)
 {
   PetscMPIInt size;
   ASSERT_EQ(MPI_Comm_size(PETSC_COMM_WORLD, &size), MPI_SUCCESS);
   if (size > 1) GTEST_SKIP() << "one-rank test (cost)";
   const char *opts = "-scene cavity -dx 0.05 -h_factor 0.9 -re 1000 -cfl 0.05 -projection_filter 0 -eulerian -eulerian_convection remesh -remesh_limit 0 "
-                     "-pressure_increment 0.609375 -ppe_divergence_relaxation_cfl 0.1 -singular_subtraction";
+                     "-pressure_increment 0.609375 -ppe_divergence_relaxation_cfl 0.1 -singular_subtraction -remesh_departure midpoint";
   EXPECT_LE(Measure(opts, 150, 0.00225).S, 1 + 1e-9) << opts;
 }
 // The same weak filter in the fixed particles' configuration measured at three spacings

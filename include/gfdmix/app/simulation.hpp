@@ -189,6 +189,7 @@ private:
   int                                   hField_ = -1;
   PetscReal                             hMin_ = 0;
   PetscBool remeshLimit_ = PETSC_TRUE;
+  PetscReal remeshReach_ = 1.5; // -remesh_limit_reach, in units of h
   PetscInt  remeshDegree_ = 2;
   PetscBool remeshAboutDeparture_ = PETSC_FALSE;
   PetscBool remeshMidpoint_       = PETSC_FALSE; // -remesh_departure midpoint

@@ -9,24 +9,24 @@
 namespace gfdmix {
 
 // Re-samples the fluid entries of u (Dim per particle, owned and ghosts, ghosts current) in place,
-// each particle with its own h (st.hOf). With limit, each component is clipped to the range of the
-// particle and its neighbours within 1.5 h_i of the departure point (quasi-monotone: the fit
+// each particle with its own h (st.hOf). With limitReach > 0, each component is clipped to the range
+// of the particle and its neighbours within limitReach h_i of the departure point (quasi-monotone: the fit
 // overshoots next to the lid-end velocity jumps). The departure points x - dt a take the advecting
 // velocity a (u itself if null); dr returns their offsets -dt a, work is scratch. The fit: about the
 // particle (Taylor, anchored at u_i; degree 2 is the stored fit, 3 and 4 are refitted, RefitShift) or,
 // with aboutDeparture, moving least squares centred at the departure point (MlsAtShiftedPoints,
 // degree 1-4), which smooths u_i itself as well. Anything but the stored quadratic needs a uniform h.
 template <int Dim>
-PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
+PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
                               std::vector<double> &work);
 
 // -remesh_departure midpoint: out = the velocity at the midpoint x - dt/2 a(x) of each fluid
 // particle's trajectory (a the advecting velocity, u itself if null), from the stored quadratic fit
-// of u about the particle, clipped like the re-sampled value when limit is set; u elsewhere (out
+// of u about the particle, clipped like the re-sampled value when limitReach > 0; u elsewhere (out
 // holds owned and ghost entries). Passed as the advecting velocity of RemeshVelocity it makes the
 // departure point x - dt u_mid second order: x - dt u(x) is off by dt^2/2 (u . grad) u. half returns
 // the offsets -dt/2 a.
 template <int Dim>
-void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, bool limit, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out);
+void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out);
 
 } // namespace gfdmix
