@@ -9,9 +9,9 @@
 namespace gfdmix {
 
 // Re-samples the fluid entries of u (Dim per particle, owned and ghosts, ghosts current) in place,
-// each particle with its own h (st.hOf). With limitReach > 0, each component is clipped to the range
-// of the particle and its neighbours within limitReach h_i of the departure point (quasi-monotone: the fit
-// overshoots next to the lid-end velocity jumps). The departure points x - dt a take the advecting
+// each particle with its own h (st.hOf). With limitReach > 0, each component is clipped to the
+// range of the particle and its neighbours within limitReach h_i of the departure point
+// (quasi-monotone: the fit overshoots next to the lid-end velocity jumps). The departure points x - dt a take the advecting
 // velocity a (u itself if null); dr returns their offsets -dt a, work is scratch. The fit: about the
 // particle (Taylor, anchored at u_i; degree 2 is the stored fit, 3 and 4 are refitted, RefitShift) or,
 // with aboutDeparture, moving least squares centred at the departure point (MlsAtShiftedPoints,
