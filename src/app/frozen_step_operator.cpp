@@ -22,11 +22,11 @@ PetscErrorCode Simulation<Dim>::frozenStepBegin(PetscReal dt, bool withTerms, Pe
   PetscCall(buildStencils());
   FrozenProbe &f = frozen_;
   f.saved        = ps_;
-  if (withTerms && opt_.remesh && remeshMidpoint_) { // the departure points of the held state, as its step takes them
-    std::vector<double> full(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
-    PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
-    if (corner_.active()) corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
-    PetscCall(midpointVelocity(dt, full.data()));
+  if (withTerms && opt_.remesh) { // the held state's advecting velocity, as its own step takes it
+    const double *a;
+    PetscCall(remeshAdvecting(dt, &a));
+    if (!a) a = ps_.data(vel_);
+    f.advecting.assign(a, a + ps_.numOwned() * Dim);
     ps_ = f.saved;
   }
   homogeneous_   = true;
@@ -34,9 +34,6 @@ PetscErrorCode Simulation<Dim>::frozenStepBegin(PetscReal dt, bool withTerms, Pe
   f.dt     = dt;
   f.terms  = withTerms;
   f.remesh = withTerms && opt_.remesh;
-  const double *held = remeshMidpoint_ ? midpoint_.data() : ps_.data(vel_);
-  if (f.remesh) advect_.assign(held, held + ps_.numOwned() * Dim);
-  f.advecting = advect_;
   f.fluid.clear();
   for (PetscInt i = 0; i < ps_.numOwned(); ++i)
     if (isFluid(ps_.kind[i])) f.fluid.push_back(i);

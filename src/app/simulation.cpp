@@ -175,34 +175,37 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
   PetscFunctionBeginUser;
   PetscCall(GetLogEvents(&ev));
   PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
-  PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
-  // With the subtraction the fit re-samples the smooth part only, and the corner flow is taken at
-  // the departure point exactly: u(x) = u_r(x_d) + chi u_s(x_d).
-  const double *advecting = nullptr; // u itself
-  if (corner_.active()) {
-    advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
-    advecting = advect_.data();
-    corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
-  }
-  if (remeshMidpoint_) {
-    PetscCall(midpointVelocity(dt, advecting));
-    advecting = midpoint_.data();
-  }
-  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimit_ ? remeshReach_ : 0.0, static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
+  const double *advecting;
+  PetscCall(remeshAdvecting(dt, &advecting));
+  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimitReach(), static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// -remesh_departure midpoint (solver/remesh.hpp) on the field in vel_; under the corner subtraction
-// that is the smooth part, and the corner flow is added at the midpoint exactly.
+// What the remeshed step re-samples and with which velocity (*a, null for u itself): the dummies
+// mirrored from the current velocity. With the subtraction vel_ is left holding the smooth part,
+// which the fit re-samples, the full u (kept in advect_) advects, and the corner flow is taken at
+// the departure point exactly: u(x) = u_r(x_d) + chi u_s(x_d). With -remesh_departure midpoint the
+// advecting velocity is that at the path's midpoint (solver/remesh.hpp), its corner flow taken
+// there exactly.
 template <int Dim>
-PetscErrorCode Simulation<Dim>::midpointVelocity(PetscReal dt, const double *a)
+PetscErrorCode Simulation<Dim>::remeshAdvecting(PetscReal dt, const double **a)
 {
   PetscFunctionBeginUser;
-  MidpointVelocity(ps_, st_, dt, remeshLimit_ ? remeshReach_ : 0.0, ps_.data(vel_), a, work_, midpoint_);
-  if (corner_.active()) corner_.restoreTo(ps_, *scene_, midpoint_.data(), work_.data());
+  PetscCall(mirror_.apply(ps_, halo_, ps_.data(vel_), false));
+  *a = nullptr;
+  if (corner_.active()) {
+    advect_.assign(ps_.data(vel_), ps_.data(vel_) + ps_.numOwned() * Dim);
+    *a = advect_.data();
+    corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
+  }
+  if (remeshMidpoint_) {
+    PetscCall(MidpointVelocity(ps_, st_, dt, remeshLimitReach(), ps_.data(vel_), *a, shift_, work_, midpoint_));
+    if (corner_.active()) corner_.restoreTo(ps_, *scene_, midpoint_.data(), shift_.data());
+    *a = midpoint_.data();
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -36,23 +36,19 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
 }
 
 template <int Dim>
-void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out)
+PetscErrorCode MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &work,
+                                std::vector<double> &out)
 {
-  const PetscInt n = ps.numOwned();
-  half.assign(static_cast<size_t>(n) * Dim, 0.0);
-  for (PetscInt i = 0; i < n; ++i)
-    if (isFluid(ps.kind[i]))
-      for (int d = 0; d < Dim; ++d) half[i * Dim + d] = -0.5 * dt * (a ? a : u)[i * Dim + d];
+  PetscFunctionBeginUser;
   out.assign(u, u + ps.numTotal() * Dim);
-  GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, half.data(), out.data());
-  for (PetscInt i = 0; limitReach > 0 && i < n; ++i)
-    if (isFluid(ps.kind[i])) ClampToLocalRange(ps, *st.nl, i, Point<Dim>(ps.x[i] + Point<Dim>(&half[i * Dim])), limitReach * st.hOf(i), u, Dim, &out[i * Dim]);
+  PetscCall(RemeshVelocity(ps, st, 0.5 * dt, limitReach, 2, false, out.data(), a ? a : u, half, work));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
 template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
 
-template void MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &);
-template void MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &);
 
 } // namespace gfdmix

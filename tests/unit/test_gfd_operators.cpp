@@ -204,7 +204,7 @@ TEST(RemeshVelocity, MidpointDeparturePointsAreSecondOrderInTime)
   const std::vector<double> u = SampleVelocity(c, f);
   for (const double dt : {0.4 * c.h, 0.2 * c.h}) {
     std::vector<double> half, mid, dr, work, v = u;
-    MidpointVelocity(c.ps, c.st, dt, 0.0, u.data(), nullptr, half, mid);
+    ASSERT_EQ(MidpointVelocity(c.ps, c.st, dt, 0.0, u.data(), nullptr, half, work, mid), 0);
     ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 2, false, v.data(), mid.data(), dr, work), 0);
     double worst = 0;
     for (PetscInt i = 0; i < n; ++i) {

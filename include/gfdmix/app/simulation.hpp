@@ -118,7 +118,7 @@ private:
   PetscErrorCode solveBalancePressure(PetscReal dt, const GfdOperators<Dim> &op);
   PetscErrorCode advectAndShift(PetscReal dt);
   PetscErrorCode remeshVelocity(PetscReal dt);
-  PetscErrorCode midpointVelocity(PetscReal dt, const double *a);
+  PetscErrorCode remeshAdvecting(PetscReal dt, const double **a);
   PetscErrorCode diagnose(bool afterProjection);
   PetscErrorCode reportCarried(const double *carried);
   PetscErrorCode checkHealth(PetscReal dt);
@@ -193,6 +193,7 @@ private:
   PetscInt  remeshDegree_ = 2;
   PetscBool remeshAboutDeparture_ = PETSC_FALSE;
   PetscBool remeshMidpoint_       = PETSC_FALSE; // -remesh_departure midpoint
+  double    remeshLimitReach() const { return remeshLimit_ ? remeshReach_ : 0.0; }
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;

@@ -21,12 +21,13 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
                               std::vector<double> &work);
 
 // -remesh_departure midpoint: out = the velocity at the midpoint x - dt/2 a(x) of each fluid
-// particle's trajectory (a the advecting velocity, u itself if null), from the stored quadratic fit
-// of u about the particle, clipped like the re-sampled value when limitReach > 0; u elsewhere (out
-// holds owned and ghost entries). Passed as the advecting velocity of RemeshVelocity it makes the
-// departure point x - dt u_mid second order: x - dt u(x) is off by dt^2/2 (u . grad) u. half returns
-// the offsets -dt/2 a.
+// particle's trajectory (a the advecting velocity, u itself if null): u re-sampled by the stored
+// quadratic fit over half the step, with the same limiter; u elsewhere (out holds owned and ghost
+// entries). Passed as the advecting velocity of RemeshVelocity it makes the departure point
+// x - dt u_mid second order: x - dt u(x) is off by dt^2/2 (u . grad) u. half returns the offsets
+// -dt/2 a, work is scratch.
 template <int Dim>
-void MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &out);
+PetscErrorCode MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &work,
+                                std::vector<double> &out);
 
 } // namespace gfdmix
