@@ -40,6 +40,7 @@ set(GFDMIX_BAD_INPUTS
   "remesh_without_eulerian|-eulerian_convection remesh|-eulerian_convection remesh needs -eulerian"
   "remesh_with_hybrid_rows|-eulerian -eulerian_convection remesh -ppe_wall_rhs hybrid -projection_filter 0|-eulerian_convection remesh with -ppe_wall_rhs hybrid and -projection_filter 0"
   "remesh_fit_without_remesh|-remesh_centre departure|-remesh_degree 2 -remesh_centre departure needs -eulerian_convection remesh"
+  "limit_radius_without_remesh|-remesh_limit_radius 0.2|-remesh_limit_radius 0.2 needs -eulerian_convection remesh with -remesh_limit"
   "remesh_degree_out_of_range|-eulerian -eulerian_convection remesh -remesh_degree 1|-remesh_degree 1 with -remesh_centre particle: accepted 2 to 4"
   "spectrum_basis_too_small|-frozen_spectrum 100 -frozen_spectrum_basis 3|-frozen_spectrum_basis 3: give 0 (never restart) or at least 4 vectors")
 foreach(entry ${GFDMIX_BAD_INPUTS})

@@ -3,6 +3,7 @@
 
 Usage:
     tools/interpolation_floor.py [--dx 0.05 0.025 0.0125] [--jitter 0] [--markdown FILE | --no-markdown]
+    tools/interpolation_floor.py --dx 0.05 --field FINER_RUN_DIR [--time T]
 
 For each spacing dx it builds the solver's initial cavity layout: fluid particles at ((i + 1/2) dx,
 (j + 1/2) dx) and wall particles (kind 1) on the four boundary lines at k dx, carrying the wall velocity
@@ -19,7 +20,12 @@ which a solver's score at that spacing, by this measure, is not to be expected.
 
 --jitter F moves the fluid particles by up to +-F dx (uniform, fixed seed), as a disordered cloud after
 the particles have moved. The Markdown page (default docs/interpolation_floor.md) is written only for the
-regular layout (--jitter 0) unless --markdown is given explicitly.
+regular layout (--jitter 0) unless --markdown is given explicitly. The page also scores the same exact
+field against Ghia (whose own error is then in the floor) and scans the smoothing length.
+
+--field DIR takes a finer run's velocity instead of the splines: its own reconstruction (h = its spacing)
+placed on each layout at dx, which varies across the lines as the true field does; the coarse lines are
+compared with the finer field's own lines and printed (no page).
 """
 import argparse
 import sys
@@ -36,6 +42,8 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DX = (0.05, 0.025, 0.0125)
 DEFAULT_PAGE = ROOT / "docs" / "interpolation_floor.md"
 REFERENCE = "botella1998"
+YARDSTICK = "ghia1982"                          # the paper's reference: its own error is in this floor
+H_FACTORS = (0.8, 0.9, 1.0, 1.2)                # --h / dx of the smoothing-length scan
 SEED = 3
 
 
@@ -101,6 +109,50 @@ def floor_snapshot(dx, jitter=0.0):
     return xdmf_reader.Snapshot(0.0, pos, {"velocity": velocity, "kind": kind})
 
 
+def field_floor(dxs, field_dir, time=None, jitter=0.0):
+    """The floor on a 2D field: a finer run's velocity (its own MLS reconstruction, h = its spacing)
+    placed on each layout at dx, the centre lines reconstructed from it, and compared with the finer
+    field's own lines. Unlike the splines this field varies across the lines. {dx: {line: (coords,
+    normalised differences)}}, normalised by the range of Botella's line."""
+    xmf = Path(field_dir) / "gfdmix.xmf"
+    entries = xdmf_reader.read_series(xmf)
+    fine = xdmf_reader.load_snapshot(xmf, xdmf_reader.last_entry(entries) if time is None
+                                     else xdmf_reader.entry_at(entries, time))
+    kind = np.asarray(fine.attributes["kind"]).ravel()
+    keep = np.isin(kind, cc.KINDS_USED)
+    pts, vel, h_fine = fine.position[keep, :2], np.asarray(fine.attributes["velocity"])[keep, :2], cc.mean_spacing(kind)
+    refs = cc.load_references(1000)[REFERENCE]
+    out = {}
+    for dx in dxs:
+        pos, lay_kind, wall_velocity = cavity_layout(dx, jitter)
+        velocity = np.zeros((len(pos), 3))
+        fluid = lay_kind == 0
+        for c in (0, 1):
+            velocity[fluid, c] = cc.mls(pts, vel[:, c], pos[fluid, :2], h_fine)[0]
+        velocity[~fluid, :2] = wall_velocity
+        coarse = xdmf_reader.Snapshot(fine.time, pos, {"velocity": velocity, "kind": lay_kind})
+        record = cc.compare(coarse, 1000)
+        out[dx] = {}
+        for c, line in enumerate("uv"):
+            coords, values = refs[line]
+            truth = cc.mls(pts, vel[:, c], cc.line_points(line, coords), h_fine)[0]
+            sampled = np.asarray(record["references"][REFERENCE]["lines"][line]["sampled"])
+            out[dx][line] = (coords, (sampled - truth) / (values.max() - values.min()))
+    return fine.time, h_fine, out
+
+
+def print_field_floor(result, field_dir):
+    time, h_fine, out = result
+    print(f"2D floor on the field of {field_dir} (t = {time:g}, its own h = {h_fine:.4g}), quadratic fit, "
+          "coarse reconstruction minus the field's own line, % of Botella's range:")
+    for dx, lines in out.items():
+        for line, (coords, diff) in lines.items():
+            k = int(np.argmax(np.abs(diff)))
+            name = "y" if line == "u" else "x"
+            print(f"  dx {dx:g} {line}-line: max {100 * abs(diff[k]):.2f} % at {name} = {coords[k]:.4f}; "
+                  + " ".join(f"{c:.4f}:{100 * d:+.2f}" for c, d in zip(coords, diff)))
+
+
 def measure(dxs, jitter=0.0):
     """{dx: {fit: record}} of cavity_centerlines.compare on the exact-valued layouts."""
     out = {}
@@ -108,6 +160,28 @@ def measure(dxs, jitter=0.0):
         snap = floor_snapshot(dx, jitter)
         out[dx] = {fit: cc.compare(snap, 1000, fit=fit) for fit in cc.FITS}
     return out
+
+
+def h_scan(dxs, jitter=0.0):
+    """{dx: {h/dx: record}} of the quadratic fit at the smoothing lengths H_FACTORS dx."""
+    return {dx: {f: cc.compare(floor_snapshot(dx, jitter), 1000, h=f * dx) for f in H_FACTORS} for dx in dxs}
+
+
+def scan_rows(scan):
+    """Per dx and h: the larger line's max against Botella and Ghia, and the line and point deciding it."""
+    table = []
+    for dx, by_h in scan.items():
+        for f, record in by_h.items():
+            cells = [f"{dx:g}", f"{f:g} dx"]
+            for name in (REFERENCE, YARDSTICK):
+                ref = record["references"][name]
+                line = ref["lines"][ref["worst_line"]]
+                cells += [f"{100 * ref['worst_max']:.2f} %", f"{ref['worst_line']}, {line['coordinate_name']} = {line['at']:.4f}"]
+            table.append(cells)
+    return table
+
+
+SCAN_HEADER = ("dx", "h", "Botella max", "where", "Ghia max", "where")
 
 
 def rows(results):
@@ -142,7 +216,7 @@ def command_line(argv):
     return " ".join(["tools/interpolation_floor.py"] + list(argv))
 
 
-def write_markdown(results, jitter, argv, path):
+def write_markdown(results, scan, jitter, argv, path):
     n_particles = {dx: by_fit["linear"]["particles_used"] for dx, by_fit in results.items()}
     worst = {fit: [by_fit[fit]["references"][REFERENCE]["worst_max"] for by_fit in results.values()]
              for fit in cc.FITS}
@@ -196,6 +270,33 @@ def write_markdown(results, jitter, argv, path):
         "(`--fit linear` for the old one, `--fit cubic` for checks);",
         "quote the floor of the fit and dx used beside every centre-line result (`docs/verification.md`).",
     ]
+    text += [
+        "",
+        "## The same exact field scored against Ghia, and the smoothing length",
+        "",
+        "Against Ghia et al. (1982) the floor holds Ghia's own error as well: at Re = 1000 its v-line is up to",
+        "2.1 % of the range off Botella's near x = 0.95 (../shared/notes/method.md, section 7). The quadratic",
+        "fit at the smoothing lengths h = 0.8, 0.9, 1.0 (the tool's default) and 1.2 dx, the larger of the two",
+        "lines and the point deciding it:",
+        "",
+        "| " + " | ".join(SCAN_HEADER) + " |",
+        "|" + "---|" * len(SCAN_HEADER),
+    ]
+    text += ["| " + " | ".join(r) + " |" for r in scan_rows(scan)]
+    d0 = max(scan)                             # the coarsest spacing, where the score is decided
+    default = scan[d0][1.0]["references"]
+    text += [
+        "",
+        f"So at dx = {d0:g} the exact solution itself, reconstructed with the default fit, scores "
+        f"{100 * default[YARDSTICK]['worst_max']:.2f} % against",
+        f"Ghia and {100 * default[REFERENCE]['worst_max']:.2f} % against Botella. At the wall jet (x = 0.95–0.97) "
+        "the two errors add: the",
+        "reconstruction makes v more negative than Botella's, and Ghia's v is less negative than Botella's. A",
+        "solver's score against Ghia at this spacing is therefore not to be expected below that number with this",
+        "measure, whatever its accuracy, unless its own error there has the opposite sign. The floor against",
+        "Botella depends less on h. The tool keeps h = dx: choosing h by a score against Ghia would fit the",
+        "measure to Ghia's error rather than to the solution.",
+    ]
     Path(path).write_text("\n".join(text) + "\n")
 
 
@@ -209,14 +310,20 @@ def main(argv=None):
     p.add_argument("--markdown", type=Path, help=f"write the page here (default {DEFAULT_PAGE.relative_to(ROOT)}"
                                                  " for the regular layout)")
     p.add_argument("--no-markdown", action="store_true", help="print the table only")
+    p.add_argument("--field", type=Path, help="also measure the floor on the 2D velocity field of this finer run's"
+                                              " output folder (its last snapshot, or --time); printed only")
+    p.add_argument("--time", type=float, help="with --field: the snapshot time (nearest is taken)")
     args = p.parse_args(argv)
     if not 0 <= args.jitter < 0.5:
         raise SystemExit("--jitter must be in [0, 0.5)")
+    if args.field:
+        print_field_floor(field_floor(args.dx, args.field, args.time, args.jitter), args.field)
+        return 0
     results = measure(args.dx, args.jitter)
     print_table(results, args.jitter)
     page = args.markdown or (DEFAULT_PAGE if args.jitter == 0 else None)
     if page and not args.no_markdown:
-        write_markdown(results, args.jitter, argv, page)
+        write_markdown(results, h_scan(args.dx, args.jitter), args.jitter, argv, page)
         print(f"wrote {page}")
     return 0
 

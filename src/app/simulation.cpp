@@ -177,11 +177,25 @@ PetscErrorCode Simulation<Dim>::remeshVelocity(PetscReal dt)
   PetscCall(PetscLogEventBegin(ev->shifting, 0, 0, 0, 0));
   const double *advecting;
   PetscCall(remeshAdvecting(dt, &advecting));
-  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimitReach(), static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_));
+  PetscCall(RemeshVelocity(ps_, st_, dt, remeshLimitReach(), static_cast<int>(remeshDegree_), remeshAboutDeparture_, ps_.data(vel_), advecting, shift_, work_, remeshLimitedMask()));
   if (corner_.active()) corner_.restoreTo(ps_, *scene_, ps_.data(vel_), shift_.data());
   PetscCall(halo_.refreshReals(ps_.data(vel_), Dim));
   PetscCall(PetscLogEventEnd(ev->shifting, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -remesh_limit_radius R: the limiter clips only the fluid particles within R of a singular corner
+// (the velocity jumps it is there for); null (every particle) without it.
+template <int Dim>
+const char *Simulation<Dim>::remeshLimitedMask()
+{
+  if (remeshLimitRadius_ <= 0) return nullptr;
+  remeshLimited_.assign(ps_.numOwned(), 0);
+  for (PetscInt i = 0; i < ps_.numOwned(); ++i) {
+    SingularFlow<Dim> sf;
+    remeshLimited_[i] = scene_->singularFlow(ps_.x[i], &sf) && (ps_.x[i] - sf.corner).norm() < remeshLimitRadius_;
+  }
+  return remeshLimited_.data();
 }
 
 // What the remeshed step re-samples and with which velocity (*a, null for u itself): the dummies
@@ -202,7 +216,7 @@ PetscErrorCode Simulation<Dim>::remeshAdvecting(PetscReal dt, const double **a)
     corner_.removeFrom(ps_, *scene_, ps_.data(vel_));
   }
   if (remeshMidpoint_) {
-    PetscCall(MidpointVelocity(ps_, st_, dt, remeshLimitReach(), ps_.data(vel_), *a, shift_, work_, midpoint_));
+    PetscCall(MidpointVelocity(ps_, st_, dt, remeshLimitReach(), ps_.data(vel_), *a, shift_, work_, midpoint_, remeshLimitedMask()));
     if (corner_.active()) corner_.restoreTo(ps_, *scene_, midpoint_.data(), shift_.data());
     *a = midpoint_.data();
   }

@@ -69,6 +69,7 @@ PetscErrorCode Simulation<Dim>::readRunOptions()
   PetscCall(GfdOptionsTwoWay("-remesh_centre", "With -eulerian_convection remesh: the fit that re-samples the velocity is centred at the particle (Taylor from u_i) or at the departure point (moving least squares)", "particle", "departure", &remeshAboutDeparture_));
   PetscCall(GfdOptionsRangeInt("-remesh_degree", "With -eulerian_convection remesh: degree of that fit (particle: 2 the stored quadratic, 3-4 refitted at every step; departure: 1-4)", &remeshDegree_, 1, 4, nullptr));
   PetscCall(GfdOptionsRangeReal("-remesh_limit_reach", "With -remesh_limit: radius about the departure point, in units of h, of the neighbours whose range clips the re-sampled velocity", &remeshReach_, 0.5, Bound::Closed, 3.0, Bound::Closed, nullptr));
+  PetscCall(GfdOptionsRangeReal("-remesh_limit_radius", "With -remesh_limit: clip only the fluid particles within this distance of a singular corner (0: every particle)", &remeshLimitRadius_, 0.0, Bound::Closed, 10.0, Bound::Closed, nullptr));
   PetscCall(GfdOptionsTwoWay("-remesh_departure", "With -eulerian_convection remesh: departure point x - dt u(x) (euler) or x - dt u(x - dt/2 u(x)) (midpoint, second order in the trajectory; the midpoint velocity from the same fit)", "euler", "midpoint", &remeshMidpoint_));
   PetscCall(PetscOptionsBool("-remesh_limit", "With -eulerian_convection remesh: clip each re-sampled velocity to the range of the neighbours near its departure point", "gfdmix", remeshLimit_, &remeshLimit_, nullptr));
   PetscCall(GfdOptionsRangeInt("-frozen_spectrum", "After the run, estimate the outermost eigenvalues of the frozen-particle projection and step about the final state with this many Arnoldi steps at most (0: no probe)", &opt_.spectrumSteps, 0, 100000, nullptr));
@@ -154,6 +155,9 @@ PetscErrorCode Simulation<Dim>::checkOptionCombinations()
              (double)opt_.pressureIncrement);
   PetscCheck(!(opt_.eulerian && opt_.trapezoid), comm_, PETSC_ERR_ARG_INCOMP, "-position_update trapezoid moves particles, and -eulerian holds them fixed; use -position_update new");
   PetscCheck(opt_.eulerian || !opt_.remesh, comm_, PETSC_ERR_ARG_INCOMP, "-eulerian_convection remesh needs -eulerian: moving particles are convected by moving them");
+  SingularFlow<Dim> corner;
+  PetscCheck(remeshLimitRadius_ == 0 || (opt_.remesh && remeshLimit_ && scene_->singularFlow(scene_->fluidRegion().lo, &corner)), comm_, PETSC_ERR_ARG_INCOMP,
+             "-remesh_limit_radius %g needs -eulerian_convection remesh with -remesh_limit and a scene with singular corners (scene %s)", (double)remeshLimitRadius_, scene_->name());
   PetscCheck(opt_.remesh || !remeshMidpoint_, comm_, PETSC_ERR_ARG_INCOMP, "-remesh_departure midpoint needs -eulerian_convection remesh");
   PetscCheck(opt_.remesh || (remeshDegree_ == 2 && !remeshAboutDeparture_), comm_, PETSC_ERR_ARG_INCOMP, "-remesh_degree %" PetscInt_FMT " -remesh_centre %s needs -eulerian_convection remesh", remeshDegree_, remeshAboutDeparture_ ? "departure" : "particle");
   PetscCheck(remeshAboutDeparture_ || remeshDegree_ >= 2, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-remesh_degree %" PetscInt_FMT " with -remesh_centre particle: accepted 2 to 4 (a Taylor step from u_i needs the curvature)", remeshDegree_);

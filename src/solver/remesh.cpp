@@ -7,7 +7,7 @@ namespace gfdmix {
 
 template <int Dim>
 PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
-                              std::vector<double> &work)
+                              std::vector<double> &work, const char *limited)
 {
   PetscFunctionBeginUser;
   PetscCheck(degree >= (aboutDeparture ? 1 : 2) && degree <= 4, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-remesh_degree %d: accepted %d to 4 with -remesh_centre %s", degree,
@@ -24,7 +24,7 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
   else if (degree == 2) GfdOperators<Dim>(ps, st).quadraticShift(u, Dim, dr.data(), work.data());
   else PetscCall(RefitShift(ps, *st.nl, st.h, degree, u, Dim, dr.data(), work.data()));
   for (PetscInt i = 0; limitReach > 0 && i < n; ++i) { // all ranges from the old u, before any is overwritten
-    if (!isFluid(ps.kind[i])) continue;
+    if (!isFluid(ps.kind[i]) || (limited && !limited[i])) continue;
     Point<Dim> xd; // the departure point
     for (int d = 0; d < Dim; ++d) xd[d] = ps.x[i][d] + dr[i * Dim + d];
     ClampToLocalRange(ps, *st.nl, i, xd, limitReach * st.hOf(i), u, Dim, &work[i * Dim]);
@@ -37,18 +37,18 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
 
 template <int Dim>
 PetscErrorCode MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &work,
-                                std::vector<double> &out)
+                                std::vector<double> &out, const char *limited)
 {
   PetscFunctionBeginUser;
   out.assign(u, u + ps.numTotal() * Dim);
-  PetscCall(RemeshVelocity(ps, st, 0.5 * dt, limitReach, 2, false, out.data(), a ? a : u, half, work));
+  PetscCall(RemeshVelocity(ps, st, 0.5 * dt, limitReach, 2, false, out.data(), a ? a : u, half, work, limited));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
-template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode RemeshVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &, const char *);
+template PetscErrorCode RemeshVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, int, bool, double *, const double *, std::vector<double> &, std::vector<double> &, const char *);
 
-template PetscErrorCode MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &);
-template PetscErrorCode MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &);
+template PetscErrorCode MidpointVelocity<2>(const ParticleSet<2> &, const Stencils<2> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &, const char *);
+template PetscErrorCode MidpointVelocity<3>(const ParticleSet<3> &, const Stencils<3> &, PetscReal, double, const double *, const double *, std::vector<double> &, std::vector<double> &, std::vector<double> &, const char *);
 
 } // namespace gfdmix

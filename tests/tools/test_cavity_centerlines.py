@@ -323,6 +323,20 @@ def test_interpolation_floor_setup(_):
     assert np.all(wall_velocity[:, 1] == 0)
 
 
+def test_interpolation_floor_on_a_field(folder):
+    """--field: a linear field of a "finer run" is carried onto the layout and its lines reproduced
+    exactly where the support reaches no wall (the layout's walls carry the cavity's wall velocity)."""
+    for time, (a, b, c, d) in FIELDS.items():
+        t, h_fine, out = interpolation_floor.field_floor([DX], folder, time)
+        assert t == time and abs(h_fine - cc.mean_spacing(cavity_cloud()[1])) < 1e-12
+        for line, (coords, diff) in out[DX].items():
+            inner = (coords > cc.SUPPORT * DX) & (coords < 1 - cc.SUPPORT * DX)
+            assert inner.sum() >= 3 and np.abs(diff[inner]).max() < 1e-10, (time, line)
+            assert np.abs(diff).max() > 1e-6, (time, line)        # the walls' values do show
+    rows = interpolation_floor.scan_rows(interpolation_floor.h_scan([DX]))
+    assert [r[1] for r in rows] == [f"{f:g} dx" for f in interpolation_floor.H_FACTORS]
+
+
 def test_cli_reports_hand_errors(folder):
     out = folder / "report"
     out.mkdir(exist_ok=True)

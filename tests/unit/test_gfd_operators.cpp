@@ -190,6 +190,35 @@ TEST(RemeshVelocity, DeparturePointsFollowTheAdvectingVelocity)
   }
 }
 
+// -remesh_limit_radius: the limiter clips the flagged particles as it clips every particle without
+// flags, and leaves the others as the unlimited re-sampling has them. A field the fit overshoots
+// over a long step, so that the clip does act.
+TEST(RemeshVelocity, LimiterClipsOnlyTheFlaggedParticles)
+{
+  Cloud<2> c;
+  ASSERT_EQ(c.build(PETSC_COMM_WORLD, 20, 0.2, 2), 0);
+  auto f = [](const Point<2> &x, int d) { return std::sin((d == 0 ? 9.0 : 7.0) * x[0] + 5.0 * x[1]); };
+  const PetscInt      n  = c.ps.numOwned();
+  const double        dt = 1.5 * c.h;
+  const std::vector<double> u = SampleVelocity(c, f);
+  std::vector<char>   flag(n);
+  for (PetscInt i = 0; i < n; ++i) flag[i] = c.ps.gid[i] % 2;
+  std::vector<double> free = u, all = u, some = u, dr, work;
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 0.0, 2, false, free.data(), nullptr, dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 1.5, 2, false, all.data(), nullptr, dr, work), 0);
+  ASSERT_EQ(RemeshVelocity(c.ps, c.st, dt, 1.5, 2, false, some.data(), nullptr, dr, work, flag.data()), 0);
+  PetscInt clipped[2] = {0, 0};
+  for (PetscInt i = 0; i < n; ++i)
+    for (int d = 0; d < 2; ++d) {
+      const PetscInt k = 2 * i + d;
+      ASSERT_EQ(some[k], flag[i] ? all[k] : free[k]) << "particle " << c.ps.gid[i];
+      if (all[k] != free[k]) ++clipped[flag[i]];
+    }
+  MPI_Allreduce(MPI_IN_PLACE, clipped, 2, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_GT(clipped[0], 0) << "the clip never acts on the unflagged particles: the test shows nothing";
+  EXPECT_GT(clipped[1], 0);
+}
+
 // -remesh_departure midpoint: in a solid-body rotation u = Omega x (x - c), which the fit holds
 // exactly, the exact departure point is x rotated back by Omega dt. x - dt u(x) misses it by
 // Omega^2 dt^2 r / 2; x - dt u(x - dt/2 u) by Omega^3 dt^3 r / 6 (r the distance from c), so the

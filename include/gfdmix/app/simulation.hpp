@@ -190,6 +190,9 @@ private:
   PetscReal                             hMin_ = 0;
   PetscBool remeshLimit_ = PETSC_TRUE;
   PetscReal remeshReach_ = 1.5; // -remesh_limit_reach, in units of h
+  PetscReal remeshLimitRadius_ = 0; // -remesh_limit_radius: 0 clips everywhere
+  std::vector<char> remeshLimited_; // the particles the limiter clips, with -remesh_limit_radius
+  const char *remeshLimitedMask();
   PetscInt  remeshDegree_ = 2;
   PetscBool remeshAboutDeparture_ = PETSC_FALSE;
   PetscBool remeshMidpoint_       = PETSC_FALSE; // -remesh_departure midpoint

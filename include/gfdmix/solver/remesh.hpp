@@ -16,9 +16,10 @@ namespace gfdmix {
 // particle (Taylor, anchored at u_i; degree 2 is the stored fit, 3 and 4 are refitted, RefitShift) or,
 // with aboutDeparture, moving least squares centred at the departure point (MlsAtShiftedPoints,
 // degree 1-4), which smooths u_i itself as well. Anything but the stored quadratic needs a uniform h.
+// limited (one flag per owned particle, all if null) says which particles the limiter clips.
 template <int Dim>
 PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, int degree, bool aboutDeparture, double *u, const double *a, std::vector<double> &dr,
-                              std::vector<double> &work);
+                              std::vector<double> &work, const char *limited = nullptr);
 
 // -remesh_departure midpoint: out = the velocity at the midpoint x - dt/2 a(x) of each fluid
 // particle's trajectory (a the advecting velocity, u itself if null): u re-sampled by the stored
@@ -28,6 +29,6 @@ PetscErrorCode RemeshVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &s
 // -dt/2 a, work is scratch.
 template <int Dim>
 PetscErrorCode MidpointVelocity(const ParticleSet<Dim> &ps, const Stencils<Dim> &st, PetscReal dt, double limitReach, const double *u, const double *a, std::vector<double> &half, std::vector<double> &work,
-                                std::vector<double> &out);
+                                std::vector<double> &out, const char *limited = nullptr);
 
 } // namespace gfdmix
