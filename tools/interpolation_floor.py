@@ -212,6 +212,11 @@ def print_table(results, jitter):
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip())
 
 
+def markdown_table(header, table):
+    """The lines of a Markdown table."""
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in table]
+
+
 def command_line(argv):
     return " ".join(["tools/interpolation_floor.py"] + list(argv))
 
@@ -240,11 +245,7 @@ def write_markdown(results, scan, jitter, argv, path):
         "kernel, support 3h, h = detected fluid spacing sqrt(1 / N_fluid) = dx, error = difference at",
         "the 17 points / range of Botella's line).",
         "",
-        "| " + " | ".join(HEADER) + " |",
-        "|" + "---|" * len(HEADER),
-    ]
-    text += ["| " + " | ".join(r) + " |" for r in rows(results)]
-    text += [
+        *markdown_table(HEADER, rows(results)),
         "",
         "Particles used (fluid + wall): " + ", ".join(f"{n} at dx = {dx:g}" for dx, n in n_particles.items())
         + ".",
@@ -269,20 +270,16 @@ def write_markdown(results, scan, jitter, argv, path):
         "why it is worse there was not looked into). `tools/cavity_centerlines.py` uses the quadratic fit by default",
         "(`--fit linear` for the old one, `--fit cubic` for checks);",
         "quote the floor of the fit and dx used beside every centre-line result (`docs/verification.md`).",
-    ]
-    text += [
         "",
         "## The same exact field scored against Ghia, and the smoothing length",
         "",
         "Against Ghia et al. (1982) the floor holds Ghia's own error as well: at Re = 1000 its v-line is up to",
-        "2.1 % of the range off Botella's near x = 0.95 (../shared/notes/method.md, section 7). The quadratic",
+        "2.1 % of the range off Botella's near x = 0.95 (docs/verification.md, \"References\"). The quadratic",
         "fit at the smoothing lengths h = 0.8, 0.9, 1.0 (the tool's default) and 1.2 dx, the larger of the two",
         "lines and the point deciding it:",
         "",
-        "| " + " | ".join(SCAN_HEADER) + " |",
-        "|" + "---|" * len(SCAN_HEADER),
+        *markdown_table(SCAN_HEADER, scan_rows(scan)),
     ]
-    text += ["| " + " | ".join(r) + " |" for r in scan_rows(scan)]
     d0 = max(scan)                             # the coarsest spacing, where the score is decided
     default = scan[d0][1.0]["references"]
     text += [
