@@ -192,11 +192,11 @@ private:
   PetscReal remeshReach_ = 1.5; // -remesh_limit_reach, in units of h
   PetscReal remeshLimitRadius_ = 0; // -remesh_limit_radius: 0 clips everywhere
   std::vector<char> remeshLimited_; // the particles the limiter clips, with -remesh_limit_radius
-  const char *remeshLimitedMask();
   PetscInt  remeshDegree_ = 2;
   PetscBool remeshAboutDeparture_ = PETSC_FALSE;
   PetscBool remeshMidpoint_       = PETSC_FALSE; // -remesh_departure midpoint
   double    remeshLimitReach() const { return remeshLimit_ ? remeshReach_ : 0.0; }
+  const char *remeshLimitedMask(); // null: every fluid particle
   PetscReal hAt(PetscInt i) const { return hField_ >= 0 ? ps_.data(hField_)[i] : h_; }
   double    volumeAt(PetscInt i) const; // the area (volume) particle i stands for
   PetscReal                             h_ = 0, support_ = 0, t_ = 0, tStart_ = 0, nextOutput_ = 0, amax_ = 0, wallStart_ = 0;
