@@ -4,8 +4,10 @@ set(GFDMIX_MPI_FLAGS --oversubscribe ${MPIEXEC_PREFLAGS})
 # Open MPI refuses root without these; harmless otherwise.
 set(GFDMIX_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
+# LAPACK (a dependency of petsc-dev) for the dense eigenvalues of the frozen-step tests.
+find_package(LAPACK REQUIRED)
 add_library(gfdmix_test_main STATIC unit/petsc_gtest_main.cpp)
-target_link_libraries(gfdmix_test_main PUBLIC gfdmix_core GTest::gtest)
+target_link_libraries(gfdmix_test_main PUBLIC gfdmix_core GTest::gtest LAPACK::LAPACK)
 set_target_properties(gfdmix_test_main PROPERTIES CXX_STANDARD 17)
 
 # gfdmix_add_test(NAME <name> SOURCES <files> RANKS <n...> [LABELS <l...>] [TIMEOUT <s>])

@@ -17,8 +17,9 @@ struct Radii {
   double P = 0, S = 0;
 };
 
-// Sets up the cavity from `options`, optionally runs `steps` steps, then probes the frozen step.
-Radii Measure(const char *options, PetscInt steps, PetscReal dt)
+// Sets up the cavity from `options`, optionally runs `steps` steps, then probes the frozen step and,
+// unless `projectionToo` is false (r.P is then left 0), the projection alone.
+Radii Measure(const char *options, PetscInt steps, PetscReal dt, bool projectionToo = true)
 {
   Radii r;
   EXPECT_EQ(PetscOptionsClear(nullptr), 0);
@@ -29,12 +30,15 @@ Radii Measure(const char *options, PetscInt steps, PetscReal dt)
   for (PetscInt s = 0; s < steps; ++s) EXPECT_EQ(sim.step(), 0);
   std::vector<double> M;
   PetscInt            n = 0;
-  EXPECT_EQ(sim.frozenStepOperator(dt, false, &M, &n), 0);
-  r.P = SpectralRadius(M, n);
+  if (projectionToo) {
+    EXPECT_EQ(sim.frozenStepOperator(dt, false, &M, &n), 0);
+    r.P = SpectralRadius(M, n);
+  }
   EXPECT_EQ(sim.frozenStepOperator(dt, true, &M, &n), 0);
   r.S = SpectralRadius(M, n);
   EXPECT_EQ(sim.destroy(), 0);
-  PetscPrintf(PETSC_COMM_WORLD, "[%s, %" PetscInt_FMT " steps] rho(P) - 1 = %.3e, rho(S) - 1 = %.3e\n", options, steps, r.P - 1, r.S - 1);
+  if (projectionToo) PetscPrintf(PETSC_COMM_WORLD, "[%s, %" PetscInt_FMT " steps] rho(P) - 1 = %.3e, rho(S) - 1 = %.3e\n", options, steps, r.P - 1, r.S - 1);
+  else PetscPrintf(PETSC_COMM_WORLD, "[%s, %" PetscInt_FMT " steps] rho(S) - 1 = %.3e (P not probed)\n", options, steps, r.S - 1);
   return r;
 }
 
@@ -158,7 +162,8 @@ TEST(ProjectionSpectrum, WeakFilterRemeshedStepSmallTimeStep)
 // dofs), linearised about 150 steps from rest without the limiter: rho(S) - 1 = -3.1e-4 (the same
 // with the first-order departure points; without the subtraction, theta = 0.5: -3.0e-4). The
 // pressure is part of the state and P is not a contraction on its own (+3.4e-3), so only the step
-// is asserted. About the run's steady state at t = 60 rho(S) - 1 = -1.4e-4 (-frozen_spectrum).
+// is asserted, and P is not probed here (that saves a dense probe and eigensolve). About the run's
+// steady state at t = 60 rho(S) - 1 = -1.4e-4 (-frozen_spectrum).
 // (The file's earlier configuration, h = dx, eps = 2e-4, theta = 0.6875 at CFL 0.1: -1.0e-3 here,
 // growing at dx = 0.1, +1.8e-3.) On one rank only: the dense probe of 2128 columns is the suite's
 // dearest, and the other tests of this file run the same distributed probe on two ranks.
@@ -169,7 +174,7 @@ TEST(ProjectionSpectrum, CoarseFixedCaseFileStep)
   if (size > 1) GTEST_SKIP() << "one-rank test (cost)";
   const char *opts = "-scene cavity -dx 0.05 -h_factor 0.9 -re 1000 -cfl 0.05 -projection_filter 0 -eulerian -eulerian_convection remesh -remesh_limit 0 "
                      "-pressure_increment 0.609375 -ppe_divergence_relaxation_cfl 0.1 -singular_subtraction -remesh_departure midpoint";
-  EXPECT_LE(Measure(opts, 150, 0.00225).S, 1 + 1e-9) << opts;
+  EXPECT_LE(Measure(opts, 150, 0.00225, false).S, 1 + 1e-9) << opts;
 }
 // The same weak filter in the fixed particles' configuration measured at three spacings
 // (docs/cavity_results.md, "One contractive fixed-particle configuration at three spacings"): the
