@@ -1,8 +1,8 @@
 // Spectral radius of a dense column-major n x n matrix held by every rank (the frozen-step
 // operators): rank 0 alone takes the eigenvalues and broadcasts the result, so a 2-rank test does
-// not solve the same dense eigenproblem twice. LAPACK's dgeev (the library PETSc links) rather than
-// Eigen's EigenSolver: its blocked Hessenberg reduction and multishift QR take 24 s at n = 2128
-// where Eigen takes 77 s, with the same radius to 1e-14, and these solves dominate the suite.
+// not solve the same dense eigenproblem twice. LAPACK's dgeev (a dependency of petsc-dev) rather
+// than Eigen's EigenSolver: its blocked Hessenberg reduction and multishift QR take 24 s at
+// n = 2128 where Eigen takes 77 s, with the same radius to 1e-14, and these solves dominate the suite.
 #pragma once
 #include <petscsys.h>
 #include <petscblaslapack.h>
